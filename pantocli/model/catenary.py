@@ -1,0 +1,238 @@
+"""Catenary finite element model: mesh, assembly, and the static pre-sag design.
+
+Unknowns, node by node: ``[w_c, theta_c, w_m, theta_m]`` -- contact-wire height above its design
+(straight, level) line [m] and slope, messenger height above its straight line through the support
+points (``encumbrance_m`` above the contact wire) [m] and slope. This ordering makes every catenary
+matrix banded with half-bandwidth 5. The heights of both wires are fixed at the two anchors (x = 0
+and x = length); those unknowns are removed, which keeps the band.
+
+Pre-sag (the static design replacing the seed paper's 10 s free fall under gravity):
+1. hold the contact wire at its target profile at every dropper and (for preloaded steady arms)
+   at every support, solve it under its own weight and the lumped masses, read the reactions: the
+   dropper forces and the steady-arm preloads;
+2. load the messenger with its weight, its lumped masses and those dropper forces, solve it;
+3. set each dropper's unstretched length from the two heights and its force.
+The lumped dropper masses depend on the dropper lengths, so 1-3 repeat until the lengths settle.
+The assembled catenary is then in static equilibrium at the target profile to round-off.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from pantocli.config.schema import CatenaryConfig, RunSettings
+from pantocli.errors import ModelError
+from pantocli.model import beam
+
+DOF_PER_NODE = 4
+WC, TC, WM, TM = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Node positions shared by both wires, and where the droppers and supports sit."""
+
+    x_m: NDArray[np.float64]            # (n_nodes,) node positions [m]
+    dropper_nodes: NDArray[np.int64]    # (n_droppers,)
+    support_nodes: NDArray[np.int64]    # (n_spans + 1,) including the two anchors
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.x_m)
+
+    @property
+    def h_m(self) -> NDArray[np.float64]:
+        return np.diff(self.x_m)
+
+
+def build_mesh(cat: CatenaryConfig, element_length_m: float) -> Mesh:
+    """Split each gap between supports and droppers into equal elements of at most the target length."""
+    key = np.array([0.0, *cat.dropper_positions_m, cat.span_length_m])
+    pieces = []
+    for a, b in zip(key[:-1], key[1:]):
+        n = max(1, math.ceil((b - a) / element_length_m - 1e-9))
+        pieces.append(np.linspace(a, b, n + 1)[:-1])
+    span_local = np.concatenate(pieces)
+    n_per_span = len(span_local)
+    x = np.concatenate([s * cat.span_length_m + span_local for s in range(cat.n_spans)] + [[cat.length_m]])
+    key_idx = np.searchsorted(span_local, key[1:-1] - 1e-9)
+    dropper_nodes = np.concatenate([s * n_per_span + key_idx for s in range(cat.n_spans)])
+    support_nodes = np.arange(cat.n_spans + 1) * n_per_span
+    return Mesh(x_m=x, dropper_nodes=dropper_nodes.astype(np.int64), support_nodes=support_nodes.astype(np.int64))
+
+
+def _assemble_wire(mesh: Mesh, EI: float, T: float, mu: float, g: float, offset: int, n_dof: int):
+    """COO triplets of one wire's stiffness and mass, and its weight vector, in global numbering."""
+    h = mesh.h_m
+    i = np.arange(len(h))
+    dofs = np.stack([DOF_PER_NODE * i + offset, DOF_PER_NODE * i + offset + 1,
+                     DOF_PER_NODE * (i + 1) + offset, DOF_PER_NODE * (i + 1) + offset + 1], axis=1)
+    rows = np.repeat(dofs, 4, axis=1).ravel()
+    cols = np.tile(dofs, (1, 4)).ravel()
+    ke = beam.stiffness(h, EI, T).ravel()
+    me = beam.consistent_mass(h, mu).ravel()
+    f = np.zeros(n_dof)
+    np.add.at(f, dofs.ravel(), beam.gravity_load(h, mu, g).ravel())
+    return rows, cols, ke, me, f
+
+
+@dataclass(frozen=True)
+class CatenaryModel:
+    """Assembled catenary on the free unknowns, in static equilibrium at its design.
+
+    All matrices are CSR on the free unknowns, shape (n, n); loads shape (n,).
+    """
+
+    mesh: Mesh
+    free: NDArray[np.int64]            # global index of each free unknown
+    gmap: NDArray[np.int64]            # global -> free index, -1 where fixed
+    M: sp.csr_matrix                   # mass [kg]
+    K: sp.csr_matrix                   # stiffness with every dropper taut [N/m]
+    K0: sp.csr_matrix                  # wires and supports only (Rayleigh damping) [N/m]
+    C: sp.csr_matrix                   # Rayleigh damping [N s/m]
+    f: NDArray[np.float64]             # constant load with every dropper taut [N]
+    dropper_m: NDArray[np.int64]       # free index of the messenger height at each dropper
+    dropper_c: NDArray[np.int64]       # free index of the contact height at each dropper
+    dropper_e0_m: NDArray[np.float64]  # extension at zero displacement [m]
+    dropper_k_N_m: float
+    dropper_force_N: NDArray[np.float64]  # static design force of each dropper [N]
+    support_c: NDArray[np.int64]       # free index of the contact height at each support (-1: anchor)
+    u_static: NDArray[np.float64]      # static state of the catenary alone (n,)
+    target_contact_m: NDArray[np.float64]  # designed contact-wire height at every node [m]
+
+    @property
+    def n(self) -> int:
+        return len(self.free)
+
+    def contact_height_index(self) -> NDArray[np.int64]:
+        """Free index of the contact-wire height at every node (-1 at the anchors)."""
+        return self.gmap[DOF_PER_NODE * np.arange(self.mesh.n_nodes) + WC]
+
+
+def target_profile(cat: CatenaryConfig, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Designed contact-wire height [m]: a parabola through the supports with ``presag_m`` at mid-span."""
+    xi = np.mod(x_m, cat.span_length_m) / cat.span_length_m
+    return -cat.presag_m * 4 * xi * (1 - xi)
+
+
+def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
+    """Assemble the catenary and design its droppers for the target pre-sag profile."""
+    g = run.gravity_m_s2
+    mesh = build_mesh(cat, run.element_length_m)
+    nn = mesh.n_nodes
+    n_dof = DOF_PER_NODE * nn
+    cw, mw = cat.contact_wire, cat.messenger_wire
+
+    rc, cc, kc, mc, fc = _assemble_wire(mesh, cw.EI_Nm2, cw.tension_N, cw.line_density_kg_m, g, WC, n_dof)
+    rm, cm, km, mm, fm = _assemble_wire(mesh, mw.EI_Nm2, mw.tension_N, mw.line_density_kg_m, g, WM, n_dof)
+    inner = mesh.support_nodes[1:-1]
+    ndrop = len(mesh.dropper_nodes)
+    dc_g = DOF_PER_NODE * mesh.dropper_nodes + WC
+    dm_g = DOF_PER_NODE * mesh.dropper_nodes + WM
+    sc_g = DOF_PER_NODE * inner + WC
+    sm_g = DOF_PER_NODE * inner + WM
+
+    K_cw = sp.coo_matrix((kc, (rc, cc)), shape=(n_dof, n_dof)).tocsr()
+    K_mw = sp.coo_matrix((km, (rm, cm)), shape=(n_dof, n_dof)).tocsr()
+    sa = cat.steady_arm
+    K_sa = sp.coo_matrix((np.full(len(inner), sa.stiffness_N_m), (sc_g, sc_g)), shape=(n_dof, n_dof))
+    K_ms = sp.coo_matrix((np.full(len(inner), cat.messenger_support_stiffness_N_m), (sm_g, sm_g)),
+                         shape=(n_dof, n_dof))
+    anchors = np.concatenate([DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WC,
+                              DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WM])
+    target = target_profile(cat, mesh.x_m)
+
+    contact_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WC, DOF_PER_NODE * np.arange(nn) + TC])
+    mess_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WM, DOF_PER_NODE * np.arange(nn) + TM])
+
+    hold_supports = sa.hold == "design_height"
+    # 1-3: design the droppers; iterate on the dropper masses (they depend on the lengths).
+    length = np.full(ndrop, cat.encumbrance_m)
+    for _ in range(50):
+        m_drop = cat.dropper_line_density_kg_m * length
+        point_c = np.zeros(n_dof)
+        np.add.at(point_c, dc_g, cat.contact_clamp_mass_kg + m_drop / 2)
+        point_c[sc_g] += sa.mass_kg
+        point_m = np.zeros(n_dof)
+        np.add.at(point_m, dm_g, cat.messenger_clamp_mass_kg + m_drop / 2)
+
+        # 1. contact wire held at droppers (and supports), under gravity
+        held = np.concatenate([dc_g, DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WC]
+                              + ([sc_g] if hold_supports else []))
+        Kc1 = K_cw + (0 if hold_supports else K_sa)
+        load_c = fc - g * point_c
+        u = np.zeros(n_dof)
+        u[held] = target[held // DOF_PER_NODE]
+        free_c = np.setdiff1d(contact_dofs, held)
+        Kff = Kc1[free_c][:, free_c].tocsc()
+        u[free_c] = spla.spsolve(Kff, load_c[free_c] - Kc1[free_c][:, held] @ u[held])
+        reaction = Kc1 @ u - load_c
+        f_drop = reaction[dc_g]           # upward force the dropper must supply [N]
+        preload = reaction[sc_g] if hold_supports else np.zeros(len(inner))
+
+        # 2. messenger under gravity and the dropper forces
+        load_m = fm - g * point_m
+        np.add.at(load_m, dm_g, -f_drop)
+        Km = (K_mw + K_ms).tocsr()
+        free_m = np.setdiff1d(mess_dofs, anchors)
+        um = np.zeros(n_dof)
+        um[free_m] = spla.spsolve(Km[free_m][:, free_m].tocsc(), load_m[free_m])
+
+        # 3. dropper lengths
+        new_length = cat.encumbrance_m + um[dm_g] - u[dc_g]
+        done = np.max(np.abs(new_length - length)) < 1e-12
+        length = new_length
+        if done:
+            break
+
+    bad = np.flatnonzero(f_drop <= 0)
+    if len(bad):
+        x_bad = mesh.x_m[mesh.dropper_nodes[bad]]
+        raise ModelError(f"catenary: the pre-sag design puts {len(bad)} dropper(s) in compression "
+                         f"(first at x = {x_bad[0]:.2f} m, force {f_drop[bad[0]]:.1f} N); "
+                         f"reduce presag_m or move the droppers")
+    if np.any(length <= 0):
+        raise ModelError("catenary: the messenger sags below the contact wire; increase encumbrance_m")
+
+    kd = cat.dropper_stiffness_N_m
+    # extension e = e0 + (w_m - w_c); in the static state e = F / kd
+    e0 = f_drop / kd - (um[dm_g] - u[dc_g])
+
+    rows = np.concatenate([rc, rm])
+    cols = np.concatenate([cc, cm])
+    K_wires = sp.coo_matrix((np.concatenate([kc, km]), (rows, cols)), shape=(n_dof, n_dof))
+    M_all = sp.coo_matrix((np.concatenate([mc, mm]), (rows, cols)), shape=(n_dof, n_dof)).tocsr()
+    M_all = M_all + sp.diags(point_c + point_m)
+    K0_all = (K_wires + K_sa + K_ms).tocsr()
+    d_rows = np.concatenate([dm_g, dm_g, dc_g, dc_g])
+    d_cols = np.concatenate([dm_g, dc_g, dm_g, dc_g])
+    d_vals = kd * np.concatenate([np.ones(ndrop), -np.ones(ndrop), -np.ones(ndrop), np.ones(ndrop)])
+    K_all = (K0_all + sp.coo_matrix((d_vals, (d_rows, d_cols)), shape=(n_dof, n_dof))).tocsr()
+    f_all = fc + fm - g * (point_c + point_m)
+    f_all[sc_g] += preload
+    # taut droppers: internal force kd (e0 + d^T u) d, its constant part moves to the load
+    np.add.at(f_all, dm_g, -kd * e0)
+    np.add.at(f_all, dc_g, kd * e0)
+
+    free = np.setdiff1d(np.arange(n_dof), anchors)
+    gmap = -np.ones(n_dof, dtype=np.int64)
+    gmap[free] = np.arange(len(free))
+    sub = np.ix_(free, free)
+    M = M_all[sub[0].ravel()][:, free].tocsr()
+    K = K_all[free][:, free].tocsr()
+    K0 = K0_all[free][:, free].tocsr()
+    C = (run.rayleigh_mass_1_s * M + run.rayleigh_stiffness_s * K0).tocsr()
+    f = f_all[free]
+    u_static = spla.spsolve(K.tocsc(), f)
+    support_c = gmap[DOF_PER_NODE * mesh.support_nodes + WC]
+    return CatenaryModel(
+        mesh=mesh, free=free, gmap=gmap, M=M, K=K, K0=K0, C=C, f=f,
+        dropper_m=gmap[dm_g], dropper_c=gmap[dc_g], dropper_e0_m=e0, dropper_k_N_m=kd,
+        dropper_force_N=f_drop, support_c=support_c, u_static=u_static, target_contact_m=target,
+    )

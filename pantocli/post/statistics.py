@@ -1,0 +1,103 @@
+"""Contact-force statistics over the evaluation window, and the standards' checks.
+
+Filter: a Butterworth low-pass of order ``filter_order`` (the order of the analogue prototype, as
+``scipy.signal.butter`` takes it) applied forward and backward (``sosfiltfilt``): zero phase, and a
+magnitude response that is the prototype's squared -- for order 6 a 12th-order roll-off, -6.02 dB
+at the cutoff. This is what MATLAB's ``filtfilt(butter(6, ...))`` does, as in the seed paper.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import signal
+
+from pantocli.config.schema import SimulationConfig
+from pantocli.solve.common import SimulationResult
+
+EN50119_MAX_N = 350.0
+WAVE_SPEED_WARNING_RATIO = 0.7
+
+
+def lowpass(force_N: NDArray[np.float64], dt_s: float, cutoff_Hz: float, order: int) -> NDArray[np.float64]:
+    """Zero-phase Butterworth low-pass along axis 0."""
+    sos = signal.butter(order, cutoff_Hz, btype="low", fs=1.0 / dt_s, output="sos")
+    return signal.sosfiltfilt(sos, force_N, axis=0)
+
+
+@dataclass(frozen=True)
+class Statistics:
+    """Statistics of one pantograph's contact force over the window [N, %, mm]."""
+
+    mean_contact_force_N: float
+    std_contact_force_N: float
+    stat_max_contact_force_N: float
+    stat_min_contact_force_N: float
+    max_contact_force_N: float
+    min_contact_force_N: float
+    loss_of_contact_percent: float
+    max_support_uplift_mm: float
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+STATISTIC_NAMES = tuple(Statistics.__dataclass_fields__)
+
+
+def window_m(config: SimulationConfig) -> tuple[float, float]:
+    """Evaluation window in pantograph position [m]."""
+    first, last = config.run.window_spans
+    span = config.catenary.span_length_m
+    return (first - 1) * span, last * span
+
+
+def statistics(config: SimulationConfig, res: SimulationResult, filtered_N: NDArray[np.float64],
+               p: int) -> Statistics:
+    """Statistics of pantograph p over the window (population standard deviation)."""
+    a, b = window_m(config)
+    pos = res.position_m[:, p]
+    inside = (pos >= a - 1e-9) & (pos <= b + 1e-9)
+    fw = filtered_N[inside, p]
+    raw = res.contact_force_N[inside, p]
+    mean = float(np.mean(fw))
+    std = float(np.std(fw))
+    sup_in = (res.support_x_m >= a - 1e-9) & (res.support_x_m <= b + 1e-9)
+    rise = res.support_height_m[:, sup_in] - res.support_height_m[0, sup_in]
+    uplift = float(np.max(rise)) * 1e3 if rise.size else 0.0
+    return Statistics(
+        mean_contact_force_N=mean,
+        std_contact_force_N=std,
+        stat_max_contact_force_N=mean + 3 * std,
+        stat_min_contact_force_N=mean - 3 * std,
+        max_contact_force_N=float(np.max(fw)),
+        min_contact_force_N=float(np.min(fw)),
+        loss_of_contact_percent=100.0 * float(np.mean(raw <= 0.0)),
+        max_support_uplift_mm=uplift,
+    )
+
+
+def checks(config: SimulationConfig, stats: Statistics, speed_km_h: float) -> dict[str, object]:
+    """EN 50119, EN 50367 and wave-speed checks for one pantograph at one speed."""
+    cw, mw = config.catenary.contact_wire, config.catenary.messenger_wire
+    c = cw.wave_speed_m_s
+    ratio = speed_km_h / 3.6 / c
+    upper = 0.00097 * speed_km_h**2 + 70.0
+    c_comb = math.sqrt((cw.tension_N + mw.tension_N) / (cw.line_density_kg_m + mw.line_density_kg_m))
+    en50119_max = stats.stat_max_contact_force_N < EN50119_MAX_N
+    en50119_min = stats.stat_min_contact_force_N > 0.0
+    return {
+        "en50119_stat_max_below_350_N": en50119_max,
+        "en50119_stat_min_positive": en50119_min,
+        "en50119_pass": en50119_max and en50119_min,
+        "en50367_mean_upper_limit_N": upper,
+        "en50367_mean_below_upper_limit": stats.mean_contact_force_N <= upper,
+        "en50367_target_mean_N_indicative": 0.00047 * speed_km_h**2 + 90.0,
+        "contact_wire_wave_speed_m_s": c,
+        "combined_wave_speed_m_s": c_comb,
+        "speed_over_wave_speed": ratio,
+        "wave_speed_warning": ratio >= WAVE_SPEED_WARNING_RATIO,
+    }

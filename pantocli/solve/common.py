@@ -1,0 +1,156 @@
+"""What both solvers share: integrator constants, the time grid, the static start, the result.
+
+Equation of motion: ``M a + C v + K u + f_nl(u, t) = f``, with K holding every dropper taut and
+``f_nl`` the two non-smooth parts: a slack dropper removes its force ``kd e d`` (e < 0), a head in
+contact adds ``kc delta g`` (delta > 0).
+
+HHT-alpha (alpha = 0 is Newmark's average acceleration, beta = 1/4, gamma = 1/2)::
+
+    M a1 + (1 - alpha) [C v1 + K u1 + f_nl(u1) - f] + alpha [C v0 + K u0 + f_nl(u0) - f] = 0
+    beta = (1 + alpha)^2 / 4,  gamma = 1/2 + alpha
+
+With the Newmark update this is, per step, ``A u1 + (1 - alpha) f_nl(u1) = b`` with the constant
+``A = a0 M + (1 - alpha)(a1 C + K)``; ``f_nl`` is piecewise linear, so the step is solved exactly
+by iterating on the active set (which droppers are slack, which heads touch) until it repeats.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from pantocli.errors import ConvergenceError
+from pantocli.model.system import System
+
+MAX_ACTIVE_SET_ITERATIONS = 50
+
+
+@dataclass(frozen=True)
+class Integrator:
+    """Newmark / HHT constants for a time step dt [s]."""
+
+    dt: float
+    alpha: float
+    beta: float
+    gamma: float
+
+    @classmethod
+    def from_run(cls, integrator: str, hht_alpha: float, dt: float) -> Integrator:
+        alpha = hht_alpha if integrator == "hht" else 0.0
+        return cls(dt=dt, alpha=alpha, beta=(1 + alpha) ** 2 / 4, gamma=0.5 + alpha)
+
+    @property
+    def a0(self) -> float:
+        return 1.0 / (self.beta * self.dt**2)
+
+    @property
+    def a1(self) -> float:
+        return self.gamma / (self.beta * self.dt)
+
+    @property
+    def a2(self) -> float:
+        return 1.0 / (self.beta * self.dt)
+
+    @property
+    def a3(self) -> float:
+        return 1.0 / (2 * self.beta) - 1.0
+
+    @property
+    def c4(self) -> float:
+        """Coefficient of v0 in the damping part of the right-hand side."""
+        return self.gamma / self.beta - 1.0
+
+    @property
+    def c5(self) -> float:
+        """Coefficient of a0 in the damping part of the right-hand side."""
+        return self.dt * (self.gamma / (2 * self.beta) - 1.0)
+
+    @property
+    def w1(self) -> float:
+        """Weight of the new state in the equilibrium, 1 - alpha."""
+        return 1.0 - self.alpha
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Recorded channels of one run, one row per time step (row 0: the static start)."""
+
+    speed_m_s: float
+    t_s: NDArray[np.float64]                 # (n_t,)
+    position_m: NDArray[np.float64]          # (n_t, n_pantographs)
+    contact_force_N: NDArray[np.float64]     # (n_t, n_pantographs) unfiltered
+    head_displacement_m: NDArray[np.float64] # (n_t, n_pantographs) head height above design [m]
+    support_height_m: NDArray[np.float64]    # (n_t, n_supports) contact wire at each support [m]
+    support_x_m: NDArray[np.float64]         # (n_supports,)
+    active_set_iterations: int               # total over all steps
+    solver: str
+
+
+def time_grid(system: System) -> NDArray[np.float64]:
+    """Times at which the state is computed: the leading pantograph runs from the start to the end."""
+    run = system.config.run
+    end = system.config.catenary.length_m if run.end_position_m is None else run.end_position_m
+    n_steps = int(math.floor((end - run.start_position_m) / (system.speed_m_s * run.time_step_s) + 1e-9))
+    return np.arange(n_steps + 1) * run.time_step_s
+
+
+def dropper_vectors(system: System) -> sp.csr_matrix:
+    """D with one row d_j per dropper (+1 messenger height, -1 contact height), shape (n_d, n)."""
+    cat = system.cat
+    nd = len(cat.dropper_m)
+    rows = np.concatenate([np.arange(nd), np.arange(nd)])
+    cols = np.concatenate([cat.dropper_m, cat.dropper_c])
+    vals = np.concatenate([np.ones(nd), -np.ones(nd)])
+    return sp.csr_matrix((vals, (rows, cols)), shape=(nd, system.n))
+
+
+def contact_matrix(system: System, x_m: NDArray[np.float64]) -> sp.csr_matrix:
+    """G with one row g_p per pantograph at positions x_m, shape (n_pantographs, n)."""
+    rows, cols, vals = [], [], []
+    for p, x in enumerate(x_m):
+        idx, val = system.contact_vector(p, float(x))
+        rows.append(np.full(5, p))
+        cols.append(idx)
+        vals.append(val)
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(system.n_pantographs, system.n))
+
+
+def nonlinear_force(system: System, D: sp.csr_matrix, G: sp.csr_matrix, u: NDArray[np.float64]):
+    """f_nl(u), and the dropper extensions and contact penetrations it came from."""
+    kd, kc = system.cat.dropper_k_N_m, system.contact_stiffness_N_m
+    e = system.cat.dropper_e0_m + D @ u
+    delta = G @ u
+    f_nl = D.T @ (-kd * np.minimum(e, 0.0)) + G.T @ (kc * np.maximum(delta, 0.0))
+    return f_nl, e, delta
+
+
+def static_state(system: System) -> NDArray[np.float64]:
+    """Static equilibrium with every pantograph at its start position, in contact.
+
+    Solves ``K u + f_nl(u) = f`` exactly by iterating on the active set.
+    """
+    _, _, K, f = system.block_matrices()
+    D = dropper_vectors(system)
+    x0 = system.positions_m(0.0)
+    G = contact_matrix(system, x0)
+    kd, kc = system.cat.dropper_k_N_m, system.contact_stiffness_N_m
+    e0 = system.cat.dropper_e0_m
+    slack = np.zeros(D.shape[0], dtype=bool)
+    contact = np.ones(G.shape[0], dtype=bool)
+    for _ in range(MAX_ACTIVE_SET_ITERATIONS):
+        Ds, Gc = D[np.flatnonzero(slack)], G[np.flatnonzero(contact)]
+        A = (K - kd * (Ds.T @ Ds) + kc * (Gc.T @ Gc)).tocsc()
+        rhs = f + Ds.T @ (kd * e0[slack])
+        u = spla.spsolve(A, rhs)
+        new_slack = e0 + D @ u < 0
+        new_contact = G @ u > 0
+        if np.array_equal(new_slack, slack) and np.array_equal(new_contact, contact):
+            return u
+        slack, contact = new_slack, new_contact
+    raise ConvergenceError("static start: the contact / dropper active set did not settle")
