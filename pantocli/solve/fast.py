@@ -34,15 +34,13 @@ from pantocli.solve.common import (
 )
 
 
-def _lower_band(A: sp.spmatrix, bw: int) -> NDArray[np.float64]:
-    """Symmetric banded matrix as rows: ``S[i, k] = A[i, i - k]``, shape (n, bw + 1)."""
+def _diagonals(A: sp.spmatrix, bw: int) -> NDArray[np.float64]:
+    """Lower diagonals of a symmetric banded matrix: ``T[k, j] = A[j + k, j]``, shape (bw + 1, n)."""
     A = sp.csr_matrix(A)
-    n = A.shape[0]
-    S = np.zeros((n, bw + 1))
+    T = np.zeros((bw + 1, A.shape[0]))
     for k in range(bw + 1):
-        d = A.diagonal(-k)
-        S[k:, k] = d
-    return S
+        T[k, : A.shape[0] - k] = A.diagonal(-k)
+    return T
 
 
 def _bandwidth(A: sp.spmatrix) -> int:
@@ -50,46 +48,50 @@ def _bandwidth(A: sp.spmatrix) -> int:
     return int(np.max(np.abs(c.row - c.col))) if c.nnz else 0
 
 
-@njit(cache=True)
-def _forward(R, inv_diag, b, y, start):
-    """Solve L y = b with L in rows ``R[i, k] = L[i, i - k]``; b is zero before ``start``."""
-    n = b.shape[0]
-    bw = R.shape[1] - 1
+_FM = {"contract"}  # allow fused multiply-add only; no reassociation
+
+
+@njit(cache=True, fastmath=_FM)
+def _solve(U, dinv, y, start):
+    """Solve A x = y in place, A = L D L^T, y zero before ``start``.
+
+    L is unit lower triangular with half-bandwidth 5, stored by rows: ``U[i, k] = L[i, i - k]``
+    (k = 1..5), shape (n + 5, 6) with zero rows past the end; ``dinv = 1 / diag(D)``. Each sweep is a chain of dependent rows; the last five values
+    ride in registers (no store-to-load round trip) and the nearest one is applied last, so a single
+    fused multiply-add sits on the chain.
+    """
+    n = y.shape[0]
     for i in range(start):
         y[i] = 0.0
+    y1 = y2 = y3 = y4 = y5 = 0.0
     for i in range(start, n):
-        s = b[i]
-        kmax = min(bw, i - start)
-        for k in range(1, kmax + 1):
-            s -= R[i, k] * y[i - k]
-        y[i] = s * inv_diag[i]
-
-
-@njit(cache=True)
-def _backward(R, inv_diag, y):
-    """Solve L^T x = y in place."""
-    n = y.shape[0]
-    bw = R.shape[1] - 1
+        t = y[i] - U[i, 5] * y5 - U[i, 4] * y4 - U[i, 3] * y3 - U[i, 2] * y2
+        t = t - U[i, 1] * y1
+        y[i] = t
+        y5, y4, y3, y2, y1 = y4, y3, y2, y1, t
+    for i in range(n):
+        y[i] *= dinv[i]
+    y1 = y2 = y3 = y4 = y5 = 0.0
     for i in range(n - 1, -1, -1):
-        s = y[i]
-        kmax = min(bw, n - 1 - i)
-        for k in range(1, kmax + 1):
-            s -= R[i + k, k] * y[i + k]
-        y[i] = s * inv_diag[i]
+        # U has 5 zero rows past the end, and the carried values start at zero
+        t = y[i] - U[i + 5, 5] * y5 - U[i + 4, 4] * y4 - U[i + 3, 3] * y3 - U[i + 2, 2] * y2
+        t = t - U[i + 1, 1] * y1
+        y[i] = t
+        y5, y4, y3, y2, y1 = y4, y3, y2, y1, t
 
 
-@njit(cache=True)
-def _rhs(SM, SC, p, q, w1, f, alpha, r, out):
-    """out = SM @ p + w1 * SC @ q + w1 * f - alpha * r, SM and SC symmetric banded (rows)."""
+@njit(cache=True, fastmath=_FM)
+def _band_matvec2(TM, TC, p, q, w1, out):
+    """out = M @ p + w1 * C @ q for symmetric M, C of half-bandwidth 5 stored by diagonals,
+    ``T[k, j] = A[j + k, j]``: each diagonal is one contiguous, vectorisable pass."""
     n = p.shape[0]
-    bw = SM.shape[1] - 1
     for i in range(n):
-        out[i] = SM[i, 0] * p[i] + w1 * SC[i, 0] * q[i] + w1 * f[i] - alpha * r[i]
-    for i in range(n):
-        for k in range(1, min(bw, i) + 1):
-            j = i - k
-            out[i] += SM[i, k] * p[j] + w1 * SC[i, k] * q[j]
-            out[j] += SM[i, k] * p[i] + w1 * SC[i, k] * q[i]
+        out[i] = TM[0, i] * p[i] + w1 * TC[0, i] * q[i]
+    for k in range(1, 6):
+        for j in range(n - k):
+            out[j + k] += TM[k, j] * p[j] + w1 * TC[k, j] * q[j]
+        for j in range(n - k):
+            out[j] += TM[k, j] * p[j + k] + w1 * TC[k, j] * q[j + k]
 
 
 @njit(cache=True)
@@ -115,8 +117,8 @@ def _contact_geometry(xn, elem_dofs, x):
     return idx, val
 
 
-@njit(cache=True)
-def _time_loop(R, inv_diag, SM, SC, f_cat, Mp, Cp, Ainv_p, f_p, Zd, DZ, dm, dc, e0, kd, kc,
+@njit(cache=True, fastmath=_FM)
+def _time_loop(U, dinv, TM, TC, f_cat, Mp, Cp, Ainv_p, f_p, Zd, DZ, dm, dc, e0, kd, kc,
                xn, elem_dofs, x_all, support_c, a0, a1, a2, a3, c4, c5, dt, gamma, alpha,
                u, v, a, r, force, head, sup_h, max_iter):
     n_t = x_all.shape[0]
@@ -131,7 +133,6 @@ def _time_loop(R, inv_diag, SM, SC, f_cat, Mp, Cp, Ainv_p, f_p, Zd, DZ, dm, dc, 
     bp = np.empty(n_p)
     u0 = np.empty(u.shape[0])
     zc = np.zeros((n_pan, n_cat))
-    rhs_n = np.zeros(n_cat)
     gidx = np.empty((n_pan, 4), dtype=np.int64)
     gval = np.empty((n_pan, 4))
     slack = np.zeros(nd, dtype=np.bool_)
@@ -157,13 +158,32 @@ def _time_loop(R, inv_diag, SM, SC, f_cat, Mp, Cp, Ainv_p, f_p, Zd, DZ, dm, dc, 
         contact[p] = d > 0.0
 
     for n in range(1, n_t):
-        # right-hand side
+        # right-hand side and u0 = A^-1 b; contact columns z_p = A^-1 g_p (g moves with the head)
         for i in range(u.shape[0]):
             p_vec[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
             q_vec[i] = a1 * u[i] + c4 * v[i] + c5 * a[i]
-        _rhs(SM, SC, p_vec[:n_cat], q_vec[:n_cat], w1, f_cat, alpha, r[:n_cat], b)
-        _forward(R, inv_diag, b, u0[:n_cat], 0)
-        _backward(R, inv_diag, u0[:n_cat])
+        _band_matvec2(TM, TC, p_vec[:n_cat], q_vec[:n_cat], w1, b)
+        for i in range(n_cat):
+            u0[i] = b[i] + w1 * f_cat[i] - alpha * r[i]
+        _solve(U, dinv, u0[:n_cat], 0)
+        for p in range(n_pan):
+            idx, val = _contact_geometry(xn, elem_dofs, x_all[n, p])
+            start = n_cat
+            for k in range(4):
+                gidx[p, k] = idx[k]
+                gval[p, k] = val[k]
+                if idx[k] >= 0:
+                    start = min(start, idx[k])
+            zp = zc[p]
+            if start < n_cat:
+                for i in range(start, n_cat):
+                    zp[i] = 0.0
+                for k in range(4):
+                    if idx[k] >= 0:
+                        zp[idx[k]] += val[k]
+                _solve(U, dinv, zp, start)
+            else:
+                zp[:] = 0.0
         for p in range(n_pan):
             o = n_cat + p * n_p
             for i in range(n_p):
@@ -177,27 +197,6 @@ def _time_loop(R, inv_diag, SM, SC, f_cat, Mp, Cp, Ainv_p, f_p, Zd, DZ, dm, dc, 
                     s += Ainv_p[i, j] * bp[j]
                 u0[o + i] = s
 
-        # contact vectors and their influence columns z_p = A^-1 g_p
-        for p in range(n_pan):
-            idx, val = _contact_geometry(xn, elem_dofs, x_all[n, p])
-            start = n_cat
-            for k in range(4):
-                gidx[p, k] = idx[k]
-                gval[p, k] = val[k]
-                if idx[k] >= 0 and idx[k] < start:
-                    start = idx[k]
-            if start < n_cat:
-                for k in range(4):
-                    if idx[k] >= 0:
-                        rhs_n[idx[k]] += val[k]
-                _forward(R, inv_diag, rhs_n, zc[p], start)
-                _backward(R, inv_diag, zc[p])
-                for k in range(4):
-                    if idx[k] >= 0:
-                        rhs_n[idx[k]] = 0.0
-            else:
-                for i in range(n_cat):
-                    zc[p, i] = 0.0
         for p in range(n_pan):
             ho = n_cat + p * n_p
             g = u0[ho]
@@ -304,7 +303,7 @@ def _time_loop(R, inv_diag, SM, SC, f_cat, Mp, Cp, Ainv_p, f_p, Zd, DZ, dm, dc, 
             u[i] = u0[i]
         if alpha != 0.0:
             # equilibrium M a1 + (1 - alpha) r1 + alpha r0 = 0 gives r1 without K u1
-            _rhs(SM, SM, a[:n_cat], a[:n_cat], 0.0, f_cat, 0.0, r[:n_cat], b)
+            _band_matvec2(TM, TM, a[:n_cat], a[:n_cat], 0.0, b)
             for i in range(n_cat):
                 r[i] = -(b[i] + alpha * r[i]) / w1
             for p in range(n_pan):
@@ -327,18 +326,21 @@ def simulate_fast(system: System) -> SimulationResult:
     run = system.config.run
     it = Integrator.from_run(run.integrator, run.hht_alpha, run.time_step_s)
     cat, pan = system.cat, system.pan
-    bw = max(_bandwidth(cat.M), _bandwidth(cat.K), _bandwidth(cat.C))
+    bw = 5  # node-by-node ordering of [w_c, theta_c, w_m, theta_m]; the kernels are written for it
+    if max(_bandwidth(cat.M), _bandwidth(cat.K), _bandwidth(cat.C)) > bw:
+        raise AssertionError("catenary matrices must have half-bandwidth 5")
     A_cat = (it.a0 * cat.M + it.w1 * (it.a1 * cat.C + cat.K)).tocsr()
     ab = np.zeros((bw + 1, cat.n))
     for k in range(bw + 1):
         ab[k, : cat.n - k] = A_cat.diagonal(-k)
     Lab = sla.cholesky_banded(ab, lower=True)            # Lab[k, j] = L[j + k, j]
-    R = np.zeros((cat.n, bw + 1))
-    for k in range(bw + 1):
-        R[k:, k] = Lab[k, : cat.n - k]                   # R[i, k] = L[i, i - k]
-    inv_diag = 1.0 / R[:, 0]
-    SM = _lower_band(cat.M, bw)
-    SC = _lower_band(cat.C, bw)
+    diag = Lab[0].copy()
+    U = np.zeros((cat.n + bw, bw + 1))                   # unit lower factor by rows, zero-padded
+    for k in range(1, bw + 1):
+        U[k: cat.n, k] = Lab[k, : cat.n - k] / diag[: cat.n - k]
+    dinv = 1.0 / diag**2
+    TM = _diagonals(cat.M, bw)
+    TC = _diagonals(cat.C, bw)
     A_p = it.a0 * pan.M + it.w1 * (it.a1 * pan.C + pan.K)
     Ainv_p = np.linalg.inv(A_p)
 
@@ -369,7 +371,7 @@ def simulate_fast(system: System) -> SimulationResult:
     sup_h[0] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
 
     done, iterations = _time_loop(
-        R, inv_diag, SM, SC, cat.f, pan.M, pan.C, Ainv_p, pan.f, Zd, DZ,
+        U, dinv, TM, TC, cat.f, pan.M, pan.C, Ainv_p, pan.f, Zd, DZ,
         cat.dropper_m, cat.dropper_c, cat.dropper_e0_m, cat.dropper_k_N_m, kc,
         cat.mesh.x_m, system.elem_dofs, x, sup.astype(np.int64),
         it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha,
