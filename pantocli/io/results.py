@@ -1,0 +1,78 @@
+"""Result folders of `panto simulate`: time histories (CSV) and summary.json."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from pantocli.io.writers import sha256_file, versions, write_csv, write_json
+from pantocli.simulation import SimulationOutcome, SpeedOutcome, stagger_m
+
+TIME_HISTORY_COLUMNS = ("time_s", "position_m", "contact_force_N", "contact_force_filtered_N",
+                        "head_displacement_m", "lateral_position_m")
+
+
+def time_history_frame(outcome: SimulationOutcome, sp: SpeedOutcome) -> pd.DataFrame:
+    """One row per step; with several pantographs every column but time gets a suffix _p1, _p2, ..."""
+    res = sp.result
+    n_pan = res.position_m.shape[1]
+    cols: dict[str, Any] = {"time_s": res.t_s}
+    for p in range(n_pan):
+        sfx = f"_p{p + 1}" if n_pan > 1 else ""
+        cols[f"position_m{sfx}"] = res.position_m[:, p]
+        cols[f"contact_force_N{sfx}"] = res.contact_force_N[:, p]
+        cols[f"contact_force_filtered_N{sfx}"] = sp.filtered_N[:, p]
+        cols[f"head_displacement_m{sfx}"] = res.head_displacement_m[:, p]
+        cols[f"lateral_position_m{sfx}"] = stagger_m(outcome.config, res.position_m[:, p])
+    return pd.DataFrame(cols)
+
+
+def time_history_name(outcome: SimulationOutcome, speed_km_h: float) -> str:
+    if len(outcome.speeds) == 1:
+        return "time_history.csv"
+    return f"time_history_{speed_km_h:g}kmh.csv"
+
+
+def summary_dict(outcome: SimulationOutcome, config_path: Path | str | None) -> dict[str, Any]:
+    speeds = []
+    for sp in outcome.speeds:
+        speeds.append({
+            "speed_km_h": sp.speed_km_h,
+            "wave_speed_m_s": sp.wave_speed_m_s,
+            "time_history_file": time_history_name(outcome, sp.speed_km_h),
+            "n_steps": int(len(sp.result.t_s) - 1),
+            "active_set_iterations": sp.result.active_set_iterations,
+            "solve_time_s": sp.solve_time_s,
+            "wall_time_s": sp.wall_time_s,
+            "pantographs": [
+                {"index": p.index, "offset_m": p.offset_m, "statistics": p.statistics.as_dict(),
+                 "checks": p.checks}
+                for p in sp.pantographs
+            ],
+        })
+    out: dict[str, Any] = {
+        **versions(),
+        "solver": outcome.solver,
+        "config_file": str(config_path) if config_path else None,
+        "config_sha256": sha256_file(config_path) if config_path and Path(config_path).is_file() else None,
+        "wave_speed_m_s": outcome.config.catenary.contact_wire.wave_speed_m_s,
+        "wall_time_s": outcome.wall_time_s,
+        "speeds": speeds,
+        "config": outcome.config.model_dump(mode="json"),
+    }
+    return out
+
+
+def write_simulation(outcome: SimulationOutcome, out_dir: Path | str, config_path: Path | str | None,
+                     time_histories: bool = True) -> list[Path]:
+    """Write the time histories and summary.json; returns the files written."""
+    out_dir = Path(out_dir)
+    files = []
+    if time_histories:
+        for sp in outcome.speeds:
+            files.append(write_csv(out_dir / time_history_name(outcome, sp.speed_km_h),
+                                   time_history_frame(outcome, sp)))
+    files.append(write_json(out_dir / "summary.json", summary_dict(outcome, config_path)))
+    return files

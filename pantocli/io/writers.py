@@ -1,0 +1,76 @@
+"""The only module that writes files. Every write goes to a temporary file beside the target and is
+renamed into place, so no result file is ever left half-written."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import tempfile
+from collections.abc import Callable
+from importlib import metadata
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+import pandas as pd
+
+from pantocli import __version__
+
+PACKAGES = ("numpy", "scipy", "numba", "pandas", "pydantic", "click", "pyyaml", "joblib")
+
+
+def atomic_write(path: Path | str, write: Callable[[TextIO], None]) -> Path:
+    """Call ``write(fh)`` on a temporary file in the target's folder, then rename it into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def write_json(path: Path | str, data: Any) -> Path:
+    return atomic_write(path, lambda fh: json.dump(data, fh, indent=2, default=_json_default, allow_nan=True))
+
+
+def write_csv(path: Path | str, frame: pd.DataFrame) -> Path:
+    return atomic_write(path, lambda fh: frame.to_csv(fh, index=False, float_format="%.9g"))
+
+
+def sha256_file(path: Path | str) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def versions() -> dict[str, Any]:
+    """Tool, Python and package versions for provenance."""
+    pk = {}
+    for name in PACKAGES:
+        try:
+            pk[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            pk[name] = None
+    return {"tool": "pantocli", "version": __version__, "python": platform.python_version(), "packages": pk}
