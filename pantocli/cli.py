@@ -79,7 +79,7 @@ def _stats_table(outcome) -> str:
             ratio = f"{p.checks['speed_over_wave_speed']:.2f}" + (" !" if p.checks["wave_speed_warning"] else "")
             rows.append([f"{sp.speed_km_h:g}", str(p.index + 1)] + [f"{d[n]:.1f}" for n in names]
                         + [verdict, ratio])
-    widths = [max(len(r[i]) for r in [head] + rows) for i in range(len(head))]
+    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
     lines = ["  ".join(h.rjust(w) for h, w in zip(head, widths))]
     lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in rows]
     return "\n".join(lines)

@@ -164,20 +164,33 @@ def parse_set_options(items: tuple[str, ...] | list[str]) -> dict[str, Any]:
     return out
 
 
+def _dotted(loc: list[Any] | tuple[Any, ...]) -> str:
+    out = ""
+    for p in loc:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
 def format_validation_error(exc: ValidationError, path: Path | str, model: type[BaseModel],
-                            sources: dict[str, Path] | None = None) -> list[str]:
-    """One line per pydantic error: ``file: field.path: what (given ...)``, with a 'did you mean'."""
+                            sources: dict[str, Path] | None = None,
+                            overridden: set[str] | None = None) -> list[str]:
+    """One line per pydantic error: ``file: field.path: what (given ...)``, with a 'did you mean'.
+
+    A field that came from another file (a catenary or pantograph piece) is named in that file; one
+    set with ``--set`` is named as such. Cross-field checks put their field first in the message.
+    """
     lines = []
     for err in exc.errors():
         loc = [p for p in err["loc"]]
-        where = Path(path)
-        if sources and loc and loc[0] in sources:
+        full = _dotted(loc)
+        where: Path | str = Path(path)
+        if overridden and full in overridden:
+            where = f"{path} (--set)"
+        elif sources and loc and loc[0] in sources:
             where = sources[str(loc[0])]
             if where != Path(path):
                 loc = loc[1:]
-        dotted = ""
-        for p in loc:
-            dotted += f"[{p}]" if isinstance(p, int) else (f".{p}" if dotted else str(p))
+        dotted = _dotted(loc)
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
@@ -191,7 +204,7 @@ def format_validation_error(exc: ValidationError, path: Path | str, model: type[
             msg = "required field is missing"
         elif "input" in err and typ not in ("model_type",) and not isinstance(err["input"], dict):
             msg += f" (given {err['input']!r})"
-        lines.append(f"{where}: {dotted or '(top)'}: {msg}")
+        lines.append(f"{where}: {dotted}: {msg}" if dotted else f"{where}: {msg}")
     return lines
 
 
@@ -230,7 +243,8 @@ def load_config(path: Path | str, overrides: dict[str, Any] | None = None) -> Si
     try:
         return SimulationConfig.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc, path, SimulationConfig, sources)) from None
+        raise ConfigError(format_validation_error(exc, path, SimulationConfig, sources,
+                                                  set(overrides) if overrides else None)) from None
 
 
 def load_piece(path: Path | str, kind: str) -> BaseModel:

@@ -8,6 +8,7 @@ dump, and the only input the model and solver layers take.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Annotated, Literal
 
@@ -106,7 +107,7 @@ class CatenaryConfig(_Frozen):
     @model_validator(mode="after")
     def _droppers_inside(self) -> CatenaryConfig:
         pos = self.dropper_positions_m
-        if any(b <= a for a, b in zip(pos, pos[1:])):
+        if any(b <= a for a, b in itertools.pairwise(pos)):
             raise ValueError(f"dropper_positions_m must increase strictly (given {pos})")
         if pos[-1] >= self.span_length_m:
             raise ValueError(
@@ -172,7 +173,7 @@ class TrainConfig(_Frozen):
         off = self.pantograph_offsets_m
         if not off or off[0] != 0.0:
             raise ValueError("pantograph_offsets_m must start with 0 (the leading pantograph)")
-        if any(b <= a for a, b in zip(off, off[1:])):
+        if any(b <= a for a, b in itertools.pairwise(off)):
             raise ValueError(f"pantograph_offsets_m must increase strictly (given {off})")
         return self
 
@@ -222,16 +223,16 @@ class SimulationConfig(_Frozen):
         first, last = run.window_spans
         if not (1 <= first <= last <= cat.n_spans):
             raise ValueError(
-                f"run.window_spans: ({first}, {last}) is outside the line: allowed 1 <= first <= last "
-                f"<= n_spans ({cat.n_spans})"
+                f"run.window_spans: [{first}, {last}] is outside the line: allowed 1 <= first <= last "
+                f"<= catenary.n_spans ({cat.n_spans})"
             )
         end = cat.length_m if run.end_position_m is None else run.end_position_m
         win_a, win_b = (first - 1) * cat.span_length_m, last * cat.span_length_m
         if run.start_position_m > win_a:
-            raise ValueError(f"run.start_position_m ({run.start_position_m} m) lies after the window's "
-                             f"start ({win_a} m)")
+            raise ValueError(f"run.start_position_m: {run.start_position_m} m lies after the window's "
+                             f"start ({win_a} m); start earlier or move run.window_spans")
         if end < win_b or end > cat.length_m:
-            raise ValueError(f"run.end_position_m ({end} m) must lie between the window's end ({win_b} m) "
+            raise ValueError(f"run.end_position_m: {end} m must lie between the window's end ({win_b} m) "
                              f"and the end of the line ({cat.length_m} m)")
         v_max = max(run.speeds_km_h) / 3.6
         h_min = _min_element_m(cat, run.element_length_m)
@@ -239,7 +240,7 @@ class SimulationConfig(_Frozen):
         dt_filter = 1.0 / (20.0 * run.filter_cutoff_Hz)
         if run.time_step_s > min(dt_mesh, dt_filter):
             raise ValueError(
-                f"run.time_step_s ({run.time_step_s:g} s) is too large: the pantograph must cross at most "
+                f"run.time_step_s: {run.time_step_s:g} s is too large: the pantograph must cross at most "
                 f"one element per step (h / v = {dt_mesh:.3g} s at {max(run.speeds_km_h):g} km/h) and a "
                 f"period at the filter cutoff needs 20 steps ({dt_filter:.3g} s)"
             )
@@ -257,5 +258,5 @@ def _min_element_m(cat: CatenaryConfig, element_length_m: float) -> float:
     """Shortest element the mesher makes (each gap between supports and droppers is split into
     equal elements no longer than ``element_length_m``) [m]."""
     pts = [0.0, *cat.dropper_positions_m, cat.span_length_m]
-    gaps = [b - a for a, b in zip(pts, pts[1:])]
+    gaps = [b - a for a, b in itertools.pairwise(pts)]
     return min(g / max(1, math.ceil(g / element_length_m - 1e-9)) for g in gaps)

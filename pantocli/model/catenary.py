@@ -18,6 +18,7 @@ The assembled catenary is then in static equilibrium at the target profile to ro
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -55,7 +56,7 @@ def build_mesh(cat: CatenaryConfig, element_length_m: float) -> Mesh:
     """Split each gap between supports and droppers into equal elements of at most the target length."""
     key = np.array([0.0, *cat.dropper_positions_m, cat.span_length_m])
     pieces = []
-    for a, b in zip(key[:-1], key[1:]):
+    for a, b in itertools.pairwise(key):
         n = max(1, math.ceil((b - a) / element_length_m - 1e-9))
         pieces.append(np.linspace(a, b, n + 1)[:-1])
     span_local = np.concatenate(pieces)

@@ -95,7 +95,7 @@ def time_grid(system: System) -> NDArray[np.float64]:
     """Times at which the state is computed: the leading pantograph runs from the start to the end."""
     run = system.config.run
     end = system.config.catenary.length_m if run.end_position_m is None else run.end_position_m
-    n_steps = int(math.floor((end - run.start_position_m) / (system.speed_m_s * run.time_step_s) + 1e-9))
+    n_steps = math.floor((end - run.start_position_m) / (system.speed_m_s * run.time_step_s) + 1e-9)
     return np.arange(n_steps + 1) * run.time_step_s
 
 

@@ -56,9 +56,9 @@ def _solve(U, dinv, y, start):
     """Solve A x = y in place, A = L D L^T, y zero before ``start``.
 
     L is unit lower triangular with half-bandwidth 5, stored by rows: ``U[i, k] = L[i, i - k]``
-    (k = 1..5), shape (n + 5, 6) with zero rows past the end; ``dinv = 1 / diag(D)``. Each sweep is a chain of dependent rows; the last five values
-    ride in registers (no store-to-load round trip) and the nearest one is applied last, so a single
-    fused multiply-add sits on the chain.
+    (k = 1..5), shape (n + 5, 6) with zero rows past the end; ``dinv = 1 / diag(D)``. Each sweep
+    is a chain of dependent rows; the last five values ride in registers (no store-to-load round
+    trip) and the nearest one is applied last, so a single fused multiply-add sits on the chain.
     """
     n = y.shape[0]
     for i in range(start):
