@@ -89,6 +89,7 @@ class SimulationResult:
     support_x_m: NDArray[np.float64]         # (n_supports,)
     active_set_iterations: int               # total over all steps
     solver: str
+    loop_time_s: float = 0.0                 # wall time of the time loop alone [s]
 
 
 def time_grid(system: System) -> NDArray[np.float64]:

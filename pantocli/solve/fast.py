@@ -17,6 +17,8 @@ The time loop is compiled with numba (``cache=True``: compiled once per machine)
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
@@ -370,6 +372,7 @@ def simulate_fast(system: System) -> SimulationResult:
         head[0, p] = u[system.head_index(p)]
     sup_h[0] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
 
+    t_loop = time.perf_counter()
     done, iterations = _time_loop(
         U, dinv, TM, TC, cat.f, pan.M, pan.C, Ainv_p, pan.f, Zd, DZ,
         cat.dropper_m, cat.dropper_c, cat.dropper_e0_m, cat.dropper_k_N_m, kc,
@@ -377,10 +380,11 @@ def simulate_fast(system: System) -> SimulationResult:
         it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha,
         u, v, a, r, force, head, sup_h, MAX_ACTIVE_SET_ITERATIONS,
     )
+    t_loop = time.perf_counter() - t_loop
     if done < n_t:
         raise ConvergenceError(f"fast solver: active set did not settle at t = {t[done]:.4f} s")
     return SimulationResult(
         speed_m_s=system.speed_m_s, t_s=t, position_m=x, contact_force_N=force, head_displacement_m=head,
         support_height_m=sup_h, support_x_m=cat.mesh.x_m[cat.mesh.support_nodes],
-        active_set_iterations=int(iterations), solver="fast",
+        active_set_iterations=int(iterations), solver="fast", loop_time_s=t_loop,
     )

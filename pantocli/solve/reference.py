@@ -7,6 +7,8 @@ assembles ``A + (1 - alpha)[sum_slack -kd d d^T + sum_contact kc g g^T]`` and so
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import scipy.sparse.linalg as spla
 
@@ -57,6 +59,7 @@ def simulate_reference(system: System) -> SimulationResult:
         sup_h[n] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
 
     record(0, u, delta)
+    t_loop = time.perf_counter()
     for n in range(1, n_t):
         b = (M @ (it.a0 * u + it.a2 * v + it.a3 * a) + it.w1 * (C @ (it.a1 * u + it.c4 * v + it.c5 * a))
              + it.w1 * f - it.alpha * r)
@@ -85,5 +88,5 @@ def simulate_reference(system: System) -> SimulationResult:
     return SimulationResult(
         speed_m_s=system.speed_m_s, t_s=t, position_m=x, contact_force_N=force, head_displacement_m=head,
         support_height_m=sup_h, support_x_m=system.cat.mesh.x_m[system.cat.mesh.support_nodes],
-        active_set_iterations=iterations, solver="reference",
+        active_set_iterations=iterations, solver="reference", loop_time_s=time.perf_counter() - t_loop,
     )

@@ -1,0 +1,86 @@
+"""Benchmark: the seed case with both solvers in one process, on one core.
+
+Prints the time loop and whole-run times of `fast` and `reference` and their ratio, for the
+shipped seed case (configs/s50-1-305.yaml, 13 spans) and for the paper's own 10-span line
+(start at x = 0, window spans 5-6), then the wall time of the whole
+`panto simulate configs/s50-1-305.yaml` process with warm caches (best of 3).
+
+    python benchmarks/bench_simulate.py [--skip-reference]
+
+Not a test: nothing here asserts on time.
+"""
+
+from __future__ import annotations
+
+import os
+
+for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ[var] = "1"
+
+import argparse  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from pantocli.config.loader import load_config  # noqa: E402
+from pantocli.model.system import build_system  # noqa: E402
+from pantocli.solve.fast import simulate_fast  # noqa: E402
+from pantocli.solve.reference import simulate_reference  # noqa: E402
+
+CASES = {
+    "seed case (13 spans, configs/s50-1-305.yaml)": {},
+    "paper's 10-span line (start 0 m, window 5-6)": {"catenary.n_spans": 10, "run.start_position_m": 0.0,
+                                                    "run.window_spans": [5, 6]},
+}
+
+
+def _time(fn, system, repeat):
+    best_loop = best_total = float("inf")
+    res = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = fn(system)
+        best_total = min(best_total, time.perf_counter() - t0)
+        best_loop = min(best_loop, res.loop_time_s)
+    return res, best_loop, best_total
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--skip-reference", action="store_true")
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    for label, over in CASES.items():
+        cfg = load_config(ROOT / "configs" / "s50-1-305.yaml", over)
+        system = build_system(cfg, cfg.run.speeds_km_h[0])
+        simulate_fast(system)  # compile or load the numba cache
+        fast, f_loop, f_total = _time(simulate_fast, system, 5)
+        print(f"{label}: {system.n} unknowns, {len(fast.t_s) - 1} steps")
+        print(f"  fast       time loop {f_loop:8.3f} s  ({f_loop / (len(fast.t_s) - 1) * 1e6:6.1f} us/step)"
+              f"   whole solve {f_total:7.3f} s")
+        if not args.skip_reference:
+            ref, r_loop, r_total = _time(simulate_reference, system, 1)
+            err = abs(ref.contact_force_N - fast.contact_force_N).max()
+            print(f"  reference  time loop {r_loop:8.3f} s  ({r_loop / (len(ref.t_s) - 1) * 1e6:6.1f} us/step)"
+                  f"   whole solve {r_total:7.3f} s")
+            print(f"  ratio reference / fast: time loop {r_loop / f_loop:6.1f}x, whole solve {r_total / f_total:6.1f}x;"
+                  f" max contact-force difference {err:.2e} N")
+    panto = Path(sys.executable).with_name("panto")
+    cmd = [str(panto), "simulate", "configs/s50-1-305.yaml", "--quiet", "--out", tempfile.mkdtemp()]
+    walls = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, cwd=ROOT, check=True)
+        walls.append(time.perf_counter() - t0)
+    print(f"whole process `panto simulate configs/s50-1-305.yaml` (warm caches): best {min(walls):.2f} s "
+          f"of {', '.join(f'{w:.2f}' for w in walls)}")
+
+
+if __name__ == "__main__":
+    main()
