@@ -44,6 +44,13 @@ def _handle_errors(fn):
                 raise
             click.echo(f"error: {exc}", err=True)
             ctx.exit(1)
+        except (click.exceptions.Exit, click.ClickException, KeyboardInterrupt, SystemExit):
+            raise
+        except Exception as exc:
+            if debug:
+                raise
+            click.echo(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)", err=True)
+            ctx.exit(1)
 
     return wrapper
 
@@ -155,6 +162,217 @@ def validate(case: str, sets: tuple[str, ...], solver: str, out_dir: str | None)
     click.echo(f"{total - failed} of {total} inside their ranges: {'accepted' if not failed else 'NOT accepted'}")
     if failed:
         sys.exit(1)
+
+
+# ---------------------------------------------------------------------------------------------
+# design studies
+
+
+def _study_options(fn):
+    opts = [
+        click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+                     help="Output folder (wins over the study's `out`)."),
+        click.option("--jobs", type=click.IntRange(min=1), default=None, help="Parallel runs (default: all cores)."),
+        click.option("--resume", is_flag=True, help="Skip runs whose input hash is already in runs.csv."),
+        click.option("--quiet", is_flag=True, help="No progress bar, no tables."),
+        click.option("--allow-failures", is_flag=True, help="Exit 0 even when some runs failed."),
+        click.option("--backend", type=click.Choice(["loky", "dask"]), default="loky", show_default=True),
+        click.option("--scheduler", default=None, help="Dask scheduler address (with --backend dask)."),
+    ]
+    for o in reversed(opts):
+        fn = o(fn)
+    return fn
+
+
+def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler):
+    from pantocli.study.load import load_study
+    from pantocli.study.runner import Runner
+    from pantocli.study.steps import StudyContext
+
+    study = load_study(study_name)
+    cfg = study.config
+    out = Path(out_dir) if out_dir else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
+    runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet)
+    log = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
+    return StudyContext(study=study, out=out, runner=runner, resume=resume, log=log)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}" if abs(v) < 1e5 else f"{v:.4e}"
+    return str(v)
+
+
+def _table(df, columns=None) -> str:
+    columns = columns or list(df.columns)
+    cells = [[str(c) for c in columns]] + [[_fmt(r[c]) for c in columns] for _, r in df.iterrows()]
+    w = [max(len(row[i]) for row in cells) for i in range(len(columns))]
+    return "\n".join("  ".join(c.rjust(wi) for c, wi in zip(row, w, strict=True)) for row in cells)
+
+
+def _report(ctx, step, result) -> None:
+    """Print what a step produced (the steps themselves never print)."""
+    import pandas as pd
+
+    echo = click.echo
+    echo(f"\n== {step.type}: {step.folder} -> {ctx.folder(step)}/")
+    if step.type == "plackett-burman":
+        out, effects = result
+        echo(f"{len(out.runs)} runs ({(out.runs['status'] == 'ok').sum()} ok)")
+        for resp, t in effects[effects["factor"] != "intercept"].groupby("response", sort=False):
+            echo(f"main effects on {resp} (coded: change per half-range; ranked by size)")
+            echo(_table(t.sort_values("rank"), ["rank", "factor", "coef_coded", "effect", "coef_physical"]))
+    elif step.type == "ccd":
+        i = result.info
+        echo(f"{len(result.runs)} runs: {i['n_factorial']} factorial + {i['n_star']} star + {i['n_center']} centre; "
+             f"alpha = {i['alpha']:.4f} ({i['alpha_rule']}, {i['variant']})")
+    elif step.type == "fit-rsm":
+        for name, s in result.surfaces.items():
+            st = s.stats
+            echo(f"{name}: R^2 = {st['r2']:.5f}, adjusted {st['r2_adj']:.5f}, predicted {st['r2_pred']:.5f}")
+            echo(_table(pd.DataFrame(st["anova"]).fillna(""), ["source", "SS", "DOF", "MS", "F0", "F(0.01)", "p"]))
+    elif step.type == "optimise-de":
+        o = result.optimum
+        xs = ", ".join(f"{k} = {v:.5g}" for k, v in o["x"].items())
+        echo(f"optimum on the {o['objective']}: {xs}")
+        echo(f"{o['response']} = {o['f']:.4f} ({o['nfev']} evaluations, {o['generations']} generations, "
+             f"{'converged' if o['success'] else 'not converged'}: {o['message']})")
+        for v in o.get("verification", []):
+            echo(f"  {v['response']}: original simulated {v.get('original_simulated', float('nan')):.3f}, "
+                 f"optimum predicted {v['optimum_predicted']:.3f} / simulated {v.get('optimum_simulated', float('nan')):.3f}")
+    elif step.type == "sweep":
+        t = result.table
+        echo(_table(t, ["variant", "speed_km_h", "mean_contact_force_N", "std_contact_force_N",
+                        "stat_max_contact_force_N", "stat_min_contact_force_N", "en50119_pass"]))
+        for k, v in result.admissible.items():
+            echo(f"highest admissible speed (EN 50119), {k}: {'none of the tested' if v is None else f'{v:g} km/h'}")
+
+
+def _finish(ctx, allow_failures: bool) -> None:
+    if ctx.failures:
+        click.echo(f"{ctx.failures} run(s) failed (see status and message in runs.csv)", err=True)
+        if not allow_failures:
+            sys.exit(1)
+
+
+def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler,
+                 **step_kw):
+    from pantocli.study import schema
+    from pantocli.study.steps import run_step
+
+    ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler)
+    steps = [s for s in ctx.study.config.steps if s.type == kind]
+    if steps:
+        step = steps[0]
+    else:
+        model = {"plackett-burman": schema.PlackettBurmanStep, "ccd": schema.CCDStep}[kind]
+        step = model(type=kind)
+    res = run_step(ctx, step)
+    if not quiet:
+        _report(ctx, step, res)
+    _finish(ctx, allow_failures)
+
+
+@main.command("plackett-burman")
+@click.argument("study")
+@_study_options
+@_handle_errors
+def plackett_burman_cmd(study, **kw):
+    """Screening: the study's Plackett-Burman design, its runs and the ranked main effects."""
+    _single_step("plackett-burman", study, **kw)
+
+
+@main.command("ccd")
+@click.argument("study")
+@_study_options
+@_handle_errors
+def ccd_cmd(study, **kw):
+    """The study's central composite design and its runs."""
+    _single_step("ccd", study, **kw)
+
+
+@main.command("fit-rsm")
+@click.argument("runs_csv", type=click.Path(dir_okay=False))
+@click.option("--response", "responses", multiple=True, required=True, help="Response column(s) to fit.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Output folder (default: beside RUNS_CSV).")
+@click.option("--quiet", is_flag=True)
+@_handle_errors
+def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
+    """Full quadratic response surface of RUNS_CSV (design.json must sit beside it) with ANOVA."""
+    import pandas as pd
+
+    from pantocli.errors import ConfigError
+    from pantocli.io.study_io import read_json
+    from pantocli.study.steps import fit_runs
+
+    path = Path(runs_csv)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such file")
+    info_path = path.parent / "design.json"
+    if not info_path.is_file():
+        raise ConfigError(f"{info_path}: missing (fit-rsm needs the design's factor ranges beside runs.csv)")
+    out = Path(out_dir) if out_dir else path.parent
+    res = fit_runs(pd.read_csv(path), read_json(info_path), list(responses), out, str(path))
+    if not quiet:
+        class _S:
+            type, folder = "fit-rsm", str(out)
+
+        click.echo(f"wrote rsm.json, coefficients.csv, anova.csv to {out}/")
+        for name, s in res.surfaces.items():
+            st = s.stats
+            click.echo(f"{name}: R^2 = {st['r2']:.5f}, adjusted {st['r2_adj']:.5f}, predicted {st['r2_pred']:.5f}")
+
+
+@main.command("optimise-de")
+@click.argument("study")
+@click.option("--rsm", "rsm_path", type=click.Path(dir_okay=False), default=None,
+              help="Surface to optimise (default: the study's fit step output).")
+@_study_options
+@_handle_errors
+def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler):
+    """Differential evolution on the study's surface, or on the simulator (step `objective: simulator`)."""
+    from pantocli.errors import ConfigError
+    from pantocli.study.steps import optimise_step
+
+    ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler)
+    steps = [s for s in ctx.study.config.steps if s.type == "optimise-de"]
+    if not steps:
+        raise ConfigError(f"{ctx.study.path}: steps: no optimise-de step in this study")
+    res = optimise_step(ctx, steps[0], Path(rsm_path) if rsm_path else None)
+    if not quiet:
+        _report(ctx, steps[0], res)
+    _finish(ctx, allow_failures)
+
+
+@main.command("study")
+@click.argument("name")
+@click.option("--steps", "only", default=None, help="Comma-separated step names to run (default: all).")
+@_study_options
+@_handle_errors
+def study_cmd(name, only, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler):
+    """Run studies/NAME.yaml (or a path) end to end, each step in its own subfolder."""
+    import time
+
+    from pantocli.errors import ConfigError
+    from pantocli.study.steps import run_step
+
+    ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler)
+    steps = ctx.study.config.steps
+    if only:
+        wanted = [s.strip() for s in only.split(",")]
+        unknown = [w for w in wanted if w not in {s.folder for s in steps}]
+        if unknown:
+            raise ConfigError(f"--steps: unknown step '{unknown[0]}' (steps: {', '.join(s.folder for s in steps)})")
+        steps = [s for s in steps if s.folder in wanted]
+    t0 = time.perf_counter()
+    for step in steps:
+        res = run_step(ctx, step)
+        if not quiet:
+            _report(ctx, step, res)
+    if not quiet:
+        click.echo(f"\nstudy {ctx.study.config.name}: {len(steps)} step(s) in {time.perf_counter() - t0:.1f} s -> {ctx.out}/")
+    _finish(ctx, allow_failures)
 
 
 if __name__ == "__main__":  # pragma: no cover

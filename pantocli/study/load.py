@@ -1,0 +1,94 @@
+"""Load and check a study file: schema, factor paths against the base config, factor levels."""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from pantocli.config.loader import apply_overrides, format_validation_error, load_config, read_yaml
+from pantocli.config.schema import SimulationConfig
+from pantocli.errors import ConfigError
+from pantocli.study.schema import StudyConfig
+
+STUDY_ROOT = Path(__file__).resolve().parents[2] / "studies"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study with its base config resolved and each factor's levels in config units."""
+
+    path: Path
+    text: str
+    config: StudyConfig
+    base: SimulationConfig
+    base_path: Path
+    levels: dict[str, tuple[float, float, float]]   # name -> (low, base, high)
+
+
+def resolve_study_path(name: str | Path) -> Path:
+    p = Path(name)
+    for cand in (p, Path("studies") / p, Path("studies") / f"{p}.yaml", STUDY_ROOT / p, STUDY_ROOT / f"{p}.yaml"):
+        if cand.is_file():
+            return cand
+    known = sorted(q.stem for q in STUDY_ROOT.glob("*.yaml"))
+    hint = difflib.get_close_matches(str(name), known, n=1)
+    raise ConfigError(f"{name}: no such study file (known: {', '.join(known)})"
+                      + (f"; did you mean '{hint[0]}'?" if hint else ""))
+
+
+def get_path(data: dict[str, Any], path: str) -> Any:
+    """Value at a dotted path of a config mapping (KeyError / IndexError when absent)."""
+    from pantocli.config.loader import _TOKEN
+
+    node: Any = data
+    for name, idx in ((m.group(1), m.group(2)) for m in _TOKEN.finditer(path)):
+        node = node[name] if name is not None else node[int(idx)]
+    return node
+
+
+def load_study(name: str | Path) -> Study:
+    path = resolve_study_path(name)
+    data = read_yaml(path)
+    text = path.read_text()
+    try:
+        cfg = StudyConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, path, StudyConfig)) from None
+    base_path = (path.parent / cfg.base_config).resolve()
+    if not base_path.is_file():
+        raise ConfigError(f"{path}: base_config: no such file '{cfg.base_config}' (looked at {base_path})")
+    base = load_config(base_path)
+    dumped = base.model_dump(mode="json")
+    problems, levels = [], {}
+    for i, f in enumerate(cfg.factors):
+        try:
+            value = get_path(dumped, f.path)
+        except (KeyError, IndexError, TypeError):
+            problems.append(f"{path}: factors[{i}].path: '{f.path}' is not a field of the base config")
+            continue
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            problems.append(f"{path}: factors[{i}].path: '{f.path}' is not a number (given {value!r})")
+            continue
+        lo, hi = (f.low, f.high) if f.percent is None else (value * (1 - f.percent / 100), value * (1 + f.percent / 100))
+        assert lo is not None and hi is not None
+        if lo >= hi:
+            problems.append(f"{path}: factors[{i}]: low ({lo:g}) must be below high ({hi:g})")
+            continue
+        for label, v in (("low", lo), ("high", hi)):
+            try:
+                SimulationConfig.model_validate(apply_overrides(dumped, {f.path: v}, source=str(path)))
+            except ValidationError as exc:
+                msg = exc.errors()[0]["msg"].removeprefix("Value error, ")
+                problems.append(f"{path}: factors[{i}].{label}: {f.path} = {v:g} is not a valid model: {msg}")
+        levels[f.name] = (float(lo), float(value), float(hi))
+    for i, r in enumerate(cfg.responses):
+        if r.pantograph > len(base.train.pantograph_offsets_m):
+            problems.append(f"{path}: responses[{i}].pantograph: {r.pantograph} but the train has "
+                            f"{len(base.train.pantograph_offsets_m)}")
+    if problems:
+        raise ConfigError(problems)
+    return Study(path=path, text=text, config=cfg, base=base, base_path=base_path, levels=levels)

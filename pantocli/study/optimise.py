@@ -1,0 +1,100 @@
+"""Differential evolution (scipy) on a fitted surface or directly on the simulator.
+
+Strategy ``rand1bin`` by default, as in the seed paper (Storn and Price): a trial vector
+x_r1 + F (x_r2 - x_r3), binomial crossover with rate CR. The population is always updated once per
+generation (``updating="deferred"``), so a run with the same seed gives the same result whether its
+evaluations go one by one or in parallel. Constraints on other responses enter as a penalty
+proportional to the violation.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import differential_evolution
+
+from pantocli.study.rsm import ResponseSurface
+
+
+@dataclass(frozen=True)
+class DESettings:
+    strategy: str = "rand1bin"
+    mutation: float | tuple[float, float] = 0.8
+    recombination: float = 0.9
+    popsize: int = 15
+    maxiter: int = 200
+    tol: float = 1e-8
+    polish: bool = False
+    seed: int = 12345
+
+
+@dataclass(frozen=True)
+class DEResult:
+    x: NDArray[np.float64]
+    fun: float
+    nfev: int
+    nit: int
+    success: bool
+    message: str
+    history: list[tuple[int, float, list[float]]] = field(default_factory=list)
+
+
+def penalised(values: dict[str, float], response: str, minimise: bool,
+              constraints: list[tuple[str, float | None, float | None]], penalty: float) -> float:
+    """Objective value from response values: the response (negated to maximise) plus penalties."""
+    f = values[response] if minimise else -values[response]
+    for name, lo, hi in constraints:
+        v = values[name]
+        if hi is not None and v > hi:
+            f += penalty * (v - hi)
+        if lo is not None and v < lo:
+            f += penalty * (lo - v)
+    return float(f)
+
+
+@dataclass(frozen=True)
+class SurfaceObjective:
+    """Penalised objective on fitted surfaces (picklable)."""
+
+    surfaces: dict[str, ResponseSurface]
+    response: str
+    minimise: bool = True
+    constraints: tuple[tuple[str, float | None, float | None], ...] = ()
+    penalty: float = 1e3
+
+    def values(self, x: NDArray[np.float64]) -> dict[str, float]:
+        return {k: float(s.predict(np.asarray(x))) for k, s in self.surfaces.items()}
+
+    def __call__(self, x: NDArray[np.float64]) -> float:
+        return penalised(self.values(x), self.response, self.minimise, list(self.constraints), self.penalty)
+
+
+def minimise(objective: Callable[[NDArray[np.float64]], float], bounds: list[tuple[float, float]],
+             settings: DESettings, workers: Callable | int = 1) -> DEResult:
+    """Run scipy's differential evolution and record the best value of every generation."""
+    for name, lo_hi in (("popsize", (4, None)), ("maxiter", (1, None))):
+        v = getattr(settings, name)
+        if v < lo_hi[0]:
+            raise ValueError(f"{name} must be >= {lo_hi[0]} (given {v})")
+    history: list[tuple[int, float, list[float]]] = []
+
+    def callback(intermediate_result: Any) -> None:  # scipy passes an OptimizeResult to this name
+        res = intermediate_result
+        history.append((len(history) + 1, float(res.fun), [float(v) for v in res.x]))
+
+    kwargs: dict[str, Any] = {}
+    params = inspect.signature(differential_evolution).parameters
+    kwargs["rng" if "rng" in params else "seed"] = settings.seed
+    res = differential_evolution(
+        objective, bounds, strategy=settings.strategy, maxiter=settings.maxiter, popsize=settings.popsize,
+        tol=settings.tol, mutation=settings.mutation, recombination=settings.recombination,
+        callback=callback, polish=settings.polish, updating="deferred", workers=workers, init="latinhypercube",
+        **kwargs,
+    )
+    return DEResult(x=np.asarray(res.x), fun=float(res.fun), nfev=int(res.nfev), nit=int(res.nit),
+                    success=bool(res.success), message=str(res.message), history=history)

@@ -1,0 +1,216 @@
+"""Study files (``studies/*.yaml``): a base run config, factors, responses and steps.
+
+::
+
+    name: ccd
+    base_config: ../configs/s50-1-305.yaml     # relative to the study file
+    seed: 20131015
+    out: results/studies/ccd                   # relative to the working directory; --out wins
+    factors:
+      - {name: M1, path: pantograph.masses_kg[0], percent: 10}     # +/- 10 % of the base value
+      - {name: K1, path: pantograph.stiffnesses_N_m[0], low: 11000, high: 13500}
+    responses:
+      - {name: sigma, statistic: std_contact_force_N, speed_km_h: 305}
+    steps:
+      - {type: ccd, name: ccd, factors: [M1, K1], alpha: rotatable, variant: circumscribed}
+      - {type: fit-rsm, name: fit, design: ccd, responses: [sigma]}
+      - {type: optimise-de, name: de, objective: surface, surface: fit, response: sigma}
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from pantocli.post.statistics import STATISTIC_NAMES
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Factor(_Frozen):
+    """A design variable: a dotted config path and its range (absolute, or +/- percent of base)."""
+
+    name: str = Field(description="Short name used in tables (e.g. M1).")
+    path: str = Field(description="Dotted config path, e.g. pantograph.masses_kg[0].")
+    low: float | None = Field(default=None, description="Lower level (absolute, config units).")
+    high: float | None = Field(default=None, description="Upper level (absolute, config units).")
+    percent: Annotated[float, Field(gt=0, lt=100)] | None = Field(
+        default=None, description="Levels at base * (1 -/+ percent / 100) instead of low/high."
+    )
+
+    @model_validator(mode="after")
+    def _range(self) -> Factor:
+        absolute = self.low is not None or self.high is not None
+        if absolute and self.percent is not None:
+            raise ValueError("give either low and high, or percent, not both")
+        if not absolute and self.percent is None:
+            raise ValueError("give low and high, or percent")
+        if absolute:
+            if self.low is None or self.high is None:
+                raise ValueError("give both low and high")
+            if self.low >= self.high:
+                raise ValueError(f"low ({self.low:g}) must be below high ({self.high:g}); did you swap them?")
+        return self
+
+
+class Response(_Frozen):
+    """A statistic of summary.json at one speed, for one pantograph."""
+
+    name: str
+    statistic: Literal[STATISTIC_NAMES] = Field(description="A key of a pantograph's statistics.")  # type: ignore[valid-type]
+    speed_km_h: Annotated[float, Field(gt=0)]
+    pantograph: Annotated[int, Field(ge=1)] = Field(default=1, description="1 = leading.")
+
+    @property
+    def column(self) -> str:
+        return self.name
+
+
+class _Step(_Frozen):
+    name: str | None = Field(default=None, description="Output subfolder; default: the step type.")
+
+    @property
+    def folder(self) -> str:
+        return self.name or self.type  # type: ignore[attr-defined]
+
+
+class PlackettBurmanStep(_Step):
+    type: Literal["plackett-burman"]
+    factors: list[str] | None = Field(default=None, description="Factor names; default: all.")
+    responses: list[str] | None = None
+    runs: Annotated[int, Field(ge=4)] | None = Field(default=None, description="Number of runs "
+                                                     "(12, 20, 24, 28, 36, 44, or a power of 2); "
+                                                     "default: the smallest that fits.")
+
+
+class CCDStep(_Step):
+    type: Literal["ccd"]
+    factors: list[str] | None = None
+    responses: list[str] | None = None
+    alpha: Literal["rotatable", "orthogonal", "face-centred"] | Annotated[float, Field(gt=0)] = "rotatable"
+    variant: Literal["circumscribed", "inscribed", "faced"] = "circumscribed"
+    center_points: Annotated[int, Field(ge=1)] = Field(default=1, description="The simulator is "
+                                                       "deterministic: one centre point suffices.")
+
+
+class FitRSMStep(_Step):
+    type: Literal["fit-rsm"]
+    design: str = Field(description="Name of the design step whose runs.csv is fitted.")
+    responses: list[str] | None = Field(default=None, description="Responses to fit; default: all of the design's.")
+
+
+class Constraint(_Frozen):
+    response: str
+    max: float | None = None
+    min: float | None = None
+
+    @model_validator(mode="after")
+    def _bound(self) -> Constraint:
+        if self.max is None and self.min is None:
+            raise ValueError("give max or min")
+        return self
+
+
+class OptimiseDEStep(_Step):
+    type: Literal["optimise-de"]
+    objective: Literal["surface", "simulator"] = Field(default="surface", description="Optimise on a "
+                                                       "fitted surface or directly on the simulator.")
+    surface: str | None = Field(default=None, description="Name of the fit-rsm step (objective: surface).")
+    factors: list[str] | None = Field(default=None, description="Default: the surface's, or all.")
+    response: str
+    minimise: bool = True
+    constraints: list[Constraint] = Field(default_factory=list)
+    strategy: str = "rand1bin"
+    mutation: Annotated[float, Field(gt=0, le=2)] | tuple[float, float] = 0.8
+    recombination: Annotated[float, Field(ge=0, le=1)] = 0.9
+    popsize: Annotated[int, Field(ge=4)] = 15
+    maxiter: Annotated[int, Field(ge=1)] = 200
+    tol: Annotated[float, Field(ge=0)] = 1e-8
+    polish: bool = False
+    verify: bool = Field(default=True, description="Run the simulator at a surface optimum.")
+    penalty: Annotated[float, Field(gt=0)] = Field(default=1e3, description="Penalty per unit of "
+                                                   "constraint violation.")
+
+    @model_validator(mode="after")
+    def _surface(self) -> OptimiseDEStep:
+        if self.objective == "surface" and not self.surface:
+            raise ValueError("objective: surface needs `surface:` (the name of a fit-rsm step)")
+        return self
+
+
+class Variant(_Frozen):
+    name: str
+    from_optimum: str | None = Field(default=None, description="Name of an optimise-de step.")
+    set: dict[str, float] = Field(default_factory=dict, description="Dotted-path overrides.")
+
+
+class SweepStep(_Step):
+    type: Literal["sweep"]
+    speeds_km_h: list[Annotated[float, Field(gt=0)]] = Field(min_length=1)
+    variants: list[Variant] = Field(default_factory=lambda: [Variant(name="original")])
+
+
+Step = Annotated[PlackettBurmanStep | CCDStep | FitRSMStep | OptimiseDEStep | SweepStep, Field(discriminator="type")]
+
+
+class StudyConfig(_Frozen):
+    """A whole study; ``steps`` run in order, each in its own subfolder."""
+
+    name: str
+    base_config: str = Field(description="Run file, relative to the study file.")
+    seed: Annotated[int, Field(ge=0)] = 12345
+    jobs: Annotated[int, Field(ge=1)] | None = Field(default=None, description="Default: all cores.")
+    solver: Literal["fast", "reference"] = "fast"
+    out: str | None = Field(default=None, description="Output folder; default results/studies/<name>.")
+    factors: list[Factor] = Field(min_length=1)
+    responses: list[Response] = Field(min_length=1)
+    steps: list[Step] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _references(self) -> StudyConfig:
+        fnames = [f.name for f in self.factors]
+        rnames = [r.name for r in self.responses]
+        problems = []
+        for kind, names in (("factors", fnames), ("responses", rnames)):
+            dup = {n for n in names if names.count(n) > 1}
+            if dup:
+                problems.append(f"{kind}: duplicate names {sorted(dup)}")
+        seen: dict[str, str] = {}
+        for i, st in enumerate(self.steps):
+            where = f"steps[{i}]"
+            for n in getattr(st, "factors", None) or []:
+                if n not in fnames:
+                    problems.append(f"{where}.factors: unknown factor '{n}' (known: {', '.join(fnames)})")
+            rs = list(getattr(st, "responses", None) or [])
+            if isinstance(st, OptimiseDEStep):
+                rs += [st.response] + [c.response for c in st.constraints]
+            for n in rs:
+                if n not in rnames:
+                    problems.append(f"{where}: unknown response '{n}' (known: {', '.join(rnames)})")
+            refs = []
+            if isinstance(st, FitRSMStep):
+                refs.append(("design", st.design, ("plackett-burman", "ccd")))
+            if isinstance(st, OptimiseDEStep) and st.objective == "surface" and st.surface:
+                refs.append(("surface", st.surface, ("fit-rsm",)))
+            if isinstance(st, SweepStep):
+                refs += [("variants.from_optimum", v.from_optimum, ("optimise-de",))
+                         for v in st.variants if v.from_optimum]
+            for field, ref, types in refs:
+                if seen.get(ref) not in types:
+                    problems.append(f"{where}.{field}: '{ref}' is not an earlier step of type "
+                                    f"{' or '.join(types)}")
+            if st.folder in seen:
+                problems.append(f"{where}.name: '{st.folder}' is used by an earlier step")
+            seen[st.folder] = st.type
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self
+
+    def factor(self, name: str) -> Factor:
+        return next(f for f in self.factors if f.name == name)
+
+    def response(self, name: str) -> Response:
+        return next(r for r in self.responses if r.name == name)
