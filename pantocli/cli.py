@@ -230,7 +230,7 @@ def _report(ctx, step, result) -> None:
         for name, s in result.surfaces.items():
             st = s.stats
             echo(f"{name}: R^2 = {st['r2']:.5f}, adjusted {st['r2_adj']:.5f}, predicted {st['r2_pred']:.5f}")
-            echo(_table(pd.DataFrame(st["anova"]).fillna(""), ["source", "SS", "DOF", "MS", "F0", "F(0.01)", "p"]))
+            echo(_table(pd.DataFrame(st["anova"]).astype(object).fillna(""), ["source", "SS", "DOF", "MS", "F0", "F(0.01)", "p"]))
     elif step.type == "optimise-de":
         o = result.optimum
         xs = ", ".join(f"{k} = {v:.5g}" for k, v in o["x"].items())

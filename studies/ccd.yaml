@@ -27,6 +27,7 @@ steps:
     mutation: 0.8
     recombination: 0.9
     popsize: 20
-    maxiter: 300
-    tol: 1.0e-10
+    maxiter: 1000
+    tol: 1.0e-6
+    polish: true
     verify: true

@@ -27,8 +27,9 @@ steps:
     response: sigma
     constraints: [{response: Fmax3s, max: 350.0}]
     popsize: 20
-    maxiter: 300
-    tol: 1.0e-10
+    maxiter: 1000
+    tol: 1.0e-6
+    polish: true
   - type: sweep
     name: sweep
     speeds_km_h: [305, 320, 335, 350, 365, 380, 395, 410]

@@ -22,7 +22,10 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
+from pydantic import ValidationError
+
 from pantocli import __version__
+from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError
 
 
@@ -52,7 +55,6 @@ def stat_column(statistic: str, speed_km_h: float, pantograph: int = 1) -> str:
 
 def execute(spec: RunSpec) -> dict[str, Any]:
     """Run one spec; never raises (a failure is a row)."""
-    from pantocli.config.schema import SimulationConfig
     from pantocli.simulation import simulate
 
     t0 = time.perf_counter()
@@ -72,6 +74,11 @@ def execute(spec: RunSpec) -> dict[str, Any]:
         if bad:
             raise FloatingPointError(f"non-finite result in {bad[0]} (the run diverged)")
         row["status"], row["message"] = "ok", ""
+    except ValidationError as exc:  # a design point outside what the model allows
+        from pantocli.config.loader import format_validation_error
+
+        row["status"], row["message"] = "failed", "; ".join(
+            line.removeprefix("overrides: ") for line in format_validation_error(exc, "overrides", SimulationConfig))
     except Exception as exc:  # a failed run is a row, the study goes on
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         if not isinstance(exc, (ConfigError, FloatingPointError)):

@@ -1,0 +1,205 @@
+"""Every study command through click's CliRunner on a tiny, fast config; bad study files; resume;
+the Dask backend on a local cluster."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+from click.testing import CliRunner
+
+from pantocli.cli import main
+from pantocli.study.load import load_study
+from tests.conftest import DATA, ROOT
+
+STUDIES = ROOT / "studies"
+
+
+@pytest.fixture
+def tiny_study(tmp_path) -> Path:
+    shutil.copy(DATA / "tiny.yaml", tmp_path / "tiny.yaml")
+    shutil.copy(DATA / "tiny-study.yaml", tmp_path / "tiny-study.yaml")
+    return tmp_path / "tiny-study.yaml"
+
+
+@pytest.mark.parametrize("path", [*sorted(STUDIES.glob("*.yaml")), DATA / "tiny-study.yaml"], ids=lambda p: p.name)
+def test_every_study_file_loads(path):
+    study = load_study(path)
+    assert study.config.steps
+    for name, (lo, _base, hi) in study.levels.items():
+        assert lo < hi, name
+
+
+def test_study_end_to_end(tiny_study, tmp_path):
+    out = tmp_path / "out"
+    res = CliRunner().invoke(main, ["study", str(tiny_study), "--out", str(out), "--jobs", "2"])
+    assert res.exit_code == 0, res.output
+    for f in ["screening/design.csv", "screening/runs.csv", "screening/effects.csv", "ccd/design.json",
+              "fit/rsm.json", "fit/anova.csv", "fit/coefficients.csv", "de/optimum.json", "de/history.csv",
+              "de/verification.csv", "sweep/sweep.csv", "sweep/sweep.json"]:
+        assert (out / f).is_file(), f
+    for step in ["screening", "ccd", "fit", "de", "sweep"]:
+        m = json.loads((out / step / "manifest.json").read_text())
+        assert m["study_sha256"] and m["ended"] and m["packages"]["numpy"] and m["seed"] == 7
+    runs = pd.read_csv(out / "screening" / "runs.csv")
+    assert len(runs) == 4 and (runs["status"] == "ok").all()
+    assert {"M1", "K1", "C2", "Fm", "sigma", "input_hash", "std_contact_force_N@250kmh"} <= set(runs.columns)
+    eff = pd.read_csv(out / "screening" / "effects.csv")
+    assert sorted(eff[eff["response"] == "sigma"]["rank"]) == [0, 1, 2, 3]
+    design = json.loads((out / "ccd" / "design.json").read_text())
+    assert design["alpha"] == 1.0 and design["n_runs"] == 9
+    opt = json.loads((out / "de" / "optimum.json").read_text())
+    assert set(opt) >= {"x", "f", "nfev", "generations", "success", "message"}
+    lo, hi = 7.2 * 0.9, 7.2 * 1.1
+    assert lo - 1e-9 <= opt["x"]["M1"] <= hi + 1e-9
+    ver = pd.read_csv(out / "de" / "verification.csv")
+    # the surface's prediction at the optimum is checked by an FE run
+    assert abs(ver.loc[0, "optimum_predicted"] - ver.loc[0, "optimum_simulated"]) < 0.5
+    sweep = json.loads((out / "sweep" / "sweep.json").read_text())
+    assert set(sweep["highest_admissible_speed_km_h"]) == {"original", "optimum"}
+    assert "highest admissible speed" in res.output and "main effects on sigma" in res.output
+
+
+def test_single_commands_and_fit_rsm(tiny_study, tmp_path):
+    out = tmp_path / "o"
+    r = CliRunner()
+    res = r.invoke(main, ["plackett-burman", str(tiny_study), "--out", str(out), "--jobs", "1"])
+    assert res.exit_code == 0, res.output
+    assert "rank" in res.output
+    res = r.invoke(main, ["ccd", str(tiny_study), "--out", str(out), "--jobs", "2", "--quiet"])
+    assert res.exit_code == 0 and res.output == ""
+    res = r.invoke(main, ["fit-rsm", str(out / "ccd" / "runs.csv"), "--response", "sigma", "--out", str(out / "f")])
+    assert res.exit_code == 0, res.output
+    assert "R^2" in res.output and (out / "f" / "rsm.json").is_file()
+    anova = pd.read_csv(out / "f" / "anova.csv")
+    assert list(anova["source"]) == ["regression", "residual", "total"]
+    res = r.invoke(main, ["optimise-de", str(tiny_study), "--out", str(out), "--rsm", str(out / "f" / "rsm.json")])
+    assert res.exit_code == 0, res.output
+    assert (out / "de" / "optimum.json").is_file()
+    # too few runs for the model: a Plackett-Burman table cannot carry a quadratic
+    res = r.invoke(main, ["fit-rsm", str(out / "screening" / "runs.csv"), "--response", "sigma"])
+    assert res.exit_code == 2
+    assert "too few" in res.output or "cannot separate" in res.output
+
+
+def _bad(tmp_path, tiny_study, edit) -> Path:
+    data = yaml.safe_load(tiny_study.read_text())
+    edit(data)
+    p = tmp_path / "bad.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+BAD = {
+    "unknown_factor_path": (lambda d: d["factors"][0].__setitem__("path", "pantograph.mass_kg[0]"),
+                            "factors[0].path: 'pantograph.mass_kg[0]' is not a field of the base config"),
+    "low_not_below_high": (lambda d: d["factors"][2].update({"low": 120.0, "high": 80.0}),
+                           "low (120) must be below high (80); did you swap them?"),
+    "unknown_response": (lambda d: d["steps"][3].__setitem__("response", "sigmaa"),
+                         "unknown response 'sigmaa'"),
+    "unknown_statistic": (lambda d: d["responses"][0].__setitem__("statistic", "mean_force_N"),
+                          "responses[0].statistic"),
+    "too_few_runs": (lambda d: d["steps"][2].__setitem__("design", "screening"), "too few"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_study_files_exit_2(tmp_path, tiny_study, case):
+    edit, expected = BAD[case]
+    path = _bad(tmp_path, tiny_study, edit)
+    res = CliRunner().invoke(main, ["study", str(path), "--out", str(tmp_path / "o"), "--jobs", "1", "--quiet"])
+    assert res.exit_code == 2, res.output
+    errors = [ln for ln in res.output.splitlines() if ln.startswith("error:")]
+    assert len(errors) == 1 and expected in errors[0], res.output
+    assert "Traceback" not in res.output
+
+
+def test_failed_run_is_a_row_and_exit_1(tiny_study, tmp_path):
+    data = yaml.safe_load(tiny_study.read_text())
+    data["factors"][2].update({"low": -50.0, "high": 110.0})   # a negative damper is not a valid model
+    data["steps"] = [{"type": "ccd", "name": "ccd", "factors": ["M1", "C2"]}]
+    p = tmp_path / "fail.yaml"
+    p.write_text(yaml.safe_dump(data))
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o"), "--jobs", "1"])
+    assert res.exit_code == 2 and "factors[2].low" in res.output       # caught before any run
+    data["factors"][2].update({"low": 0.0, "high": 110.0})             # valid levels, but the star point at -alpha is not
+    p.write_text(yaml.safe_dump(data))
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o"), "--jobs", "1"])
+    assert res.exit_code == 1, res.output
+    runs = pd.read_csv(tmp_path / "o" / "ccd" / "runs.csv")
+    failed = runs[runs["status"] == "failed"]
+    assert len(failed) == 1 and "greater than or equal to 0" in failed["message"].iloc[0]
+    assert (runs["status"] == "ok").sum() == len(runs) - 1
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o"), "--jobs", "1", "--resume",
+                                    "--allow-failures"])
+    assert res.exit_code == 0, res.output
+
+
+def _strip(df: pd.DataFrame) -> pd.DataFrame:
+    return df.drop(columns=["wall_time_s"]).reset_index(drop=True)
+
+
+def test_killed_study_resumes_without_rerunning(tiny_study, tmp_path):
+    """Kill a study part-way (SIGKILL), resume it: finished runs are not rerun (their rows, wall time
+    included, are unchanged) and the table equals an uninterrupted run's."""
+    data = yaml.safe_load(tiny_study.read_text())
+    data["steps"] = [{"type": "ccd", "name": "ccd", "factors": ["M1", "K1"]}]
+    p = tmp_path / "resume.yaml"
+    p.write_text(yaml.safe_dump(data))
+    out = tmp_path / "killed"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "pantocli.cli", "study", str(p), "--out", str(out), "--jobs", "1",
+                             "--quiet"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    runs_csv = out / "ccd" / "runs.csv"
+    deadline = time.time() + 120
+    n_before = 0
+    while time.time() < deadline:
+        if runs_csv.is_file():
+            try:
+                n_before = len(pd.read_csv(runs_csv))
+            except (pd.errors.EmptyDataError, pd.errors.ParserError):
+                n_before = 0
+            if n_before >= 3:
+                break
+        if proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    before = pd.read_csv(runs_csv)
+    assert 3 <= len(before) < 9, "the kill must land part-way"
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(out), "--jobs", "1", "--resume"])
+    assert res.exit_code == 0, res.output
+    assert f"{len(before)} of 9 runs already recorded" in res.output
+    after = pd.read_csv(runs_csv)
+    assert len(after) == 9
+    kept = after.set_index("run_id").loc[before["run_id"]]
+    assert (kept["wall_time_s"].to_numpy() == before["wall_time_s"].to_numpy()).all()   # not rerun
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "clean"), "--jobs", "1", "--quiet"])
+    clean = pd.read_csv(tmp_path / "clean" / "ccd" / "runs.csv")
+    pd.testing.assert_frame_equal(_strip(after), _strip(clean))
+
+
+def test_dask_backend_on_local_cluster(tiny_study, tmp_path):
+    distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
+    data = yaml.safe_load(tiny_study.read_text())
+    data["steps"] = [{"type": "plackett-burman", "name": "screening"}]
+    p = tmp_path / "dask.yaml"
+    p.write_text(yaml.safe_dump(data))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+        res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "d"), "--backend", "dask",
+                                        "--scheduler", cl.scheduler_address, "--quiet"])
+    assert res.exit_code == 0, res.output
+    dask_runs = pd.read_csv(tmp_path / "d" / "screening" / "runs.csv")
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "l"), "--jobs", "1", "--quiet"])
+    local_runs = pd.read_csv(tmp_path / "l" / "screening" / "runs.csv")
+    pd.testing.assert_frame_equal(_strip(dask_runs), _strip(local_runs))
