@@ -98,3 +98,20 @@ def test_main_effects_pseudo_inverse():
     beta, fitted = rsm.main_effects(coded, y)
     assert np.allclose(beta, [36, 2.0, 1.0, 0.5, -0.3, 0.1, -0.4])
     assert np.allclose(fitted, y)
+
+
+def test_papers_table_5_gives_the_papers_ranking():
+    """Known answer from the published table: the pseudo-inverse main effects of Table 5's sigma
+    column rank M1 > M2 > M3 > C3 > K1 > K2 (Lee & Park, Fig. 7), and Fm barely moves."""
+    from pantocli.study.designs import plackett_burman
+
+    coded = plackett_burman(6, 12)
+    fm = np.array([144.6891, 144.7655, 144.7172, 144.6598, 144.7199, 144.6686, 144.6600, 144.7360, 144.8168,
+                   144.7532, 144.6794, 144.6665])
+    sigma = np.array([39.3023, 38.7913, 38.9846, 37.5979, 37.3036, 35.2233, 39.1620, 39.9970, 41.9883, 38.9813,
+                      39.6771, 36.4953])
+    beta, _ = rsm.main_effects(coded, sigma)
+    names = np.array(["M1", "M2", "M3", "K1", "K2", "C3"])
+    assert list(names[np.argsort(-np.abs(beta[1:]))]) == ["M1", "M2", "M3", "C3", "K1", "K2"]
+    beta_fm, _ = rsm.main_effects(coded, fm)
+    assert np.max(np.abs(beta_fm[1:])) < 0.05 * np.max(np.abs(beta[1:]))
