@@ -100,9 +100,10 @@ def _stats_table(outcome) -> str:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Result folder (default: results/<config name>).")
 @click.option("--quiet", is_flag=True, help="Print nothing but errors.")
+@click.option("--plot", is_flag=True, help="Also draw the contact force, head and uplift plots (PNG and SVG).")
 @_handle_errors
 def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solver: str,
-             out_dir: str | None, quiet: bool) -> None:
+             out_dir: str | None, quiet: bool, plot: bool) -> None:
     """Simulate CONFIG (a run file) and write time histories and summary.json."""
     from pantocli.config.loader import load_config, parse_set_options
     from pantocli.io.results import write_simulation
@@ -116,6 +117,10 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
     outcome = run_sim(cfg, solver=solver)
     out = Path(out_dir) if out_dir else Path("results") / cfg.name
     files = write_simulation(outcome, out, path)
+    if plot:
+        from pantocli.plot.folder import simulation_plots
+
+        files += simulation_plots(out)
     if not quiet:
         click.echo(f"{cfg.name}: {cfg.catenary.name} / {cfg.pantograph.name}, solver {solver}, "
                    f"window spans {cfg.run.window_spans[0]}-{cfg.run.window_spans[1]}")
@@ -348,9 +353,10 @@ def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failure
 @main.command("study")
 @click.argument("name")
 @click.option("--steps", "only", default=None, help="Comma-separated step names to run (default: all).")
+@click.option("--no-report", is_flag=True, help="Skip report.html / report.md at the end.")
 @_study_options
 @_handle_errors
-def study_cmd(name, only, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler):
+def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler):
     """Run studies/NAME.yaml (or a path) end to end, each step in its own subfolder."""
     import time
 
@@ -370,9 +376,116 @@ def study_cmd(name, only, out_dir, jobs, resume, quiet, allow_failures, backend,
         res = run_step(ctx, step)
         if not quiet:
             _report(ctx, step, res)
+    if not no_report:
+        from pantocli.io.report import write_report
+        from pantocli.plot.folder import plot_folder
+        from pantocli.plot.report import build_report
+
+        plot_folder(ctx.out)
+        write_report(ctx.out, build_report(ctx.out))
     if not quiet:
-        click.echo(f"\nstudy {ctx.study.config.name}: {len(steps)} step(s) in {time.perf_counter() - t0:.1f} s -> {ctx.out}/")
+        click.echo(f"\nstudy {ctx.study.config.name}: {len(steps)} step(s) in {time.perf_counter() - t0:.1f} s -> {ctx.out}/"
+                   + ("" if no_report else f" (report: {ctx.out / 'report.html'})"))
     _finish(ctx, allow_failures)
+
+
+@main.command("plot")
+@click.argument("result_dir", type=click.Path())
+@_handle_errors
+def plot_cmd(result_dir):
+    """Redraw the plots of an existing output folder (simulation, study step, study or receptance)."""
+    from pantocli.plot.folder import plot_folder
+
+    files = plot_folder(Path(result_dir))
+    click.echo(f"wrote {len(files)} figure file(s) under {result_dir}/")
+
+
+@main.command("report")
+@click.argument("study_output_dir", type=click.Path())
+@_handle_errors
+def report_cmd(study_output_dir):
+    """Write report.html (self-contained) and report.md for a study's output folder."""
+    from pantocli.io.report import write_report
+    from pantocli.plot.report import build_report
+
+    files = write_report(Path(study_output_dir), build_report(Path(study_output_dir)))
+    click.echo(f"wrote {files[-2]} and {files[-1]}")
+
+
+@main.command("receptance")
+@click.argument("config")
+@click.option("--fmax-Hz", "fmax", type=click.FloatRange(min=0, min_open=True), default=20.0, show_default=True)
+@click.option("--points", type=click.IntRange(min=10), default=400, show_default=True)
+@click.option("--measured", type=click.Path(dir_okay=False), default=None,
+              help="CSV with frequency_Hz, magnitude_m_N and optionally phase_deg.")
+@click.option("--fit", is_flag=True, help="Fit masses, stiffnesses and dampings to --measured.")
+@click.option("--bounds", default="0.5,2.0", show_default=True,
+              help="Each fitted value within these factors of its starting value.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Output folder (default: results/receptance/<name>).")
+@_handle_errors
+def receptance_cmd(config, fmax, points, measured, fit, bounds, seed, out_dir):
+    """The pantograph's head receptance (magnitude and phase, 0 to fmax) with its resonances; with
+    --measured --fit, a pantograph fitted to a measured receptance, written as YAML."""
+    import numpy as np
+    import pandas as pd
+    import yaml as _yaml
+
+    from pantocli.config.loader import load_config, load_piece, read_yaml
+    from pantocli.errors import ConfigError
+    from pantocli.io.figures import save_figure
+    from pantocli.io.writers import atomic_write, write_csv, write_json
+    from pantocli.model.receptance import fit_receptance, receptance, resonances_Hz
+    from pantocli.plot.figures import receptance_figure
+
+    path = Path(config)
+    if not path.is_file():
+        path = _resolve_config(config) if not (Path("configs/pantograph") / f"{config}.yaml").is_file() \
+            else Path("configs/pantograph") / f"{config}.yaml"
+    data = read_yaml(path)
+    pan = load_piece(path, "pantograph") if "masses_kg" in data else load_config(path).pantograph
+    if fit and not measured:
+        raise ConfigError("--fit needs --measured FILE.csv")
+    out = Path(out_dir) if out_dir else Path("results") / "receptance" / path.stem
+    f = np.linspace(fmax / points, fmax, points)
+    meas = None
+    if measured:
+        meas = pd.read_csv(measured)
+        need = {"frequency_Hz", "magnitude_m_N"}
+        if not need <= set(meas.columns):
+            raise ConfigError(f"{measured}: needs columns frequency_Hz and magnitude_m_N (optional phase_deg); "
+                              f"given {', '.join(meas.columns)}")
+        write_csv(out / "measured.csv", meas)
+    H = receptance(pan, f)
+    table = pd.DataFrame({"frequency_Hz": f, "magnitude_m_N": np.abs(H), "phase_deg": np.degrees(np.angle(H))})
+    res_hz = resonances_Hz(pan, fmax)
+    fitted_H = None
+    meta = {"title": f"receptance of {pan.name}", "pantograph": pan.model_dump(), "resonances_Hz": res_hz}
+    if fit:
+        try:
+            lo, hi = (float(v) for v in bounds.split(","))
+        except ValueError:
+            raise ConfigError(f"--bounds: '{bounds}' must be two factors like 0.5,2.0") from None
+        r = fit_receptance(pan, meas["frequency_Hz"], meas["magnitude_m_N"], meas.get("phase_deg"), (lo, hi), seed)
+        fitted_H = receptance(r.pantograph, f)
+        table["fitted_magnitude_m_N"] = np.abs(fitted_H)
+        table["fitted_phase_deg"] = np.degrees(np.angle(fitted_H))
+        text = "# fitted by `panto receptance --fit` to " + str(measured) + "\n" + _yaml.safe_dump(
+            r.pantograph.model_dump(mode="json"), sort_keys=False)
+        atomic_write(out / "fitted_pantograph.yaml", lambda fh: fh.write(text))
+        meta.update({"fitted": r.pantograph.model_dump(), "fit_rms_log_magnitude": r.rms_log_magnitude,
+                     "fit_success": r.success, "fitted_resonances_Hz": resonances_Hz(r.pantograph, fmax)})
+    write_csv(out / "receptance.csv", table)
+    write_json(out / "receptance.json", meta)
+    save_figure(receptance_figure(f, H, res_hz, meta["title"], meas, fitted_H), out / "receptance")
+    click.echo(f"{pan.name}: resonances below {fmax:g} Hz: " + (", ".join(f"{v:.3f} Hz" for v in res_hz) or "none"))
+    if fit:
+        p = r.pantograph
+        click.echo(f"fitted: masses {np.round(p.masses_kg, 4).tolist()} kg, stiffnesses "
+                   f"{np.round(p.stiffnesses_N_m, 1).tolist()} N/m, dampings {np.round(p.dampings_Ns_m, 3).tolist()} N s/m "
+                   f"(rms log-magnitude misfit {r.rms_log_magnitude:.4f}) -> {out / 'fitted_pantograph.yaml'}")
+    click.echo(f"wrote receptance.csv, receptance.json and the plot to {out}/")
 
 
 if __name__ == "__main__":  # pragma: no cover

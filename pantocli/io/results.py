@@ -29,10 +29,19 @@ def time_history_frame(outcome: SimulationOutcome, sp: SpeedOutcome) -> pd.DataF
     return pd.DataFrame(cols)
 
 
-def time_history_name(outcome: SimulationOutcome, speed_km_h: float) -> str:
+def time_history_name(outcome: SimulationOutcome, speed_km_h: float, stem: str = "time_history") -> str:
     if len(outcome.speeds) == 1:
-        return "time_history.csv"
-    return f"time_history_{speed_km_h:g}kmh.csv"
+        return f"{stem}.csv"
+    return f"{stem}_{speed_km_h:g}kmh.csv"
+
+
+def support_uplift_frame(sp: SpeedOutcome) -> pd.DataFrame:
+    """Contact-wire rise above its static position at every steady arm (anchors left out) [mm]."""
+    res = sp.result
+    cols: dict[str, Any] = {"time_s": res.t_s}
+    for j, x in enumerate(res.support_x_m[1:-1], start=1):
+        cols[f"uplift_mm_at_{x:g}m"] = (res.support_height_m[:, j] - res.support_height_m[0, j]) * 1e3
+    return pd.DataFrame(cols)
 
 
 def summary_dict(outcome: SimulationOutcome, config_path: Path | str | None) -> dict[str, Any]:
@@ -42,6 +51,7 @@ def summary_dict(outcome: SimulationOutcome, config_path: Path | str | None) -> 
             "speed_km_h": sp.speed_km_h,
             "wave_speed_m_s": sp.wave_speed_m_s,
             "time_history_file": time_history_name(outcome, sp.speed_km_h),
+            "support_uplift_file": time_history_name(outcome, sp.speed_km_h, "support_uplift"),
             "n_steps": int(len(sp.result.t_s) - 1),
             "active_set_iterations": sp.result.active_set_iterations,
             "solve_time_s": sp.solve_time_s,
@@ -74,5 +84,7 @@ def write_simulation(outcome: SimulationOutcome, out_dir: Path | str, config_pat
         for sp in outcome.speeds:
             files.append(write_csv(out_dir / time_history_name(outcome, sp.speed_km_h),
                                    time_history_frame(outcome, sp)))
+            files.append(write_csv(out_dir / time_history_name(outcome, sp.speed_km_h, "support_uplift"),
+                                   support_uplift_frame(sp)))
     files.append(write_json(out_dir / "summary.json", summary_dict(outcome, config_path)))
     return files

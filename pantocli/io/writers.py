@@ -41,6 +41,21 @@ def atomic_write(path: Path | str, write: Callable[[TextIO], None]) -> Path:
     return path
 
 
+def atomic_write_bytes(path: Path | str, data: bytes) -> Path:
+    """Write bytes to a temporary file in the target's folder, then rename it into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
 def _json_default(obj: Any) -> Any:
     if isinstance(obj, (np.floating, np.integer)):
         return obj.item()

@@ -53,18 +53,3 @@ def pantograph_matrices(cfg: PantographConfig, speed_m_s: float) -> PantographMa
         K=chain_matrix(cfg.stiffnesses_N_m),
         f=f,
     )
-
-
-def receptance(cfg: PantographConfig, freq_Hz: NDArray[np.float64]) -> NDArray[np.complex128]:
-    """Head receptance H(f) = head displacement / head force [m/N], closed form of the chain.
-
-    Solves (K - w^2 M + i w C) y = e_head at each frequency.
-    """
-    mats = pantograph_matrices(cfg, 0.0)
-    out = np.empty(len(freq_Hz), dtype=complex)
-    e = np.zeros(len(cfg.masses_kg))
-    e[0] = 1.0
-    for i, f in enumerate(np.asarray(freq_Hz, dtype=float)):
-        w = 2 * np.pi * f
-        out[i] = np.linalg.solve(mats.K - w**2 * mats.M + 1j * w * mats.C, e)[0]
-    return out

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pantocli.config.loader import load_piece
-from pantocli.model.pantograph import receptance
+from pantocli.model.receptance import receptance
 from tests.conftest import CONFIGS
 
 

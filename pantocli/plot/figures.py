@@ -1,0 +1,228 @@
+"""Matplotlib figures (Agg backend) from result tables; no result is computed here.
+
+Every function takes what the result files hold (pandas frames, the dicts of summary.json,
+rsm.json, optimum.json) and returns a Figure; :func:`pantocli.io.figures.save_figure` writes it.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+EN50119_MAX_N = 350.0
+SIM_SIZE_IN = (11.0, 8.0)
+SMALL_SIZE_IN = (8.0, 5.0)
+DPI = 100
+
+
+def _fig(size=SMALL_SIZE_IN, rows=1, cols=1, **kw):
+    fig, axes = plt.subplots(rows, cols, figsize=size, dpi=DPI, **kw)
+    return fig, axes
+
+
+def simulation_figure(summary: dict[str, Any], speed: dict[str, Any], th: pd.DataFrame, uplift: pd.DataFrame,
+                      p: int = 0) -> Figure:
+    """Contact force against position (raw, filtered, window, Fm +/- 3 sigma, EN 50119 limit), head
+    displacement and contact-wire uplift at the supports underneath."""
+    cfg = summary["config"]
+    span = cfg["catenary"]["span_length_m"]
+    n_sp = cfg["catenary"]["n_spans"]
+    w0, w1 = cfg["run"]["window_spans"]
+    n_pan = len(speed["pantographs"])
+    sfx = f"_p{p + 1}" if n_pan > 1 else ""
+    st = speed["pantographs"][p]["statistics"]
+    x = th[f"position_m{sfx}"].to_numpy()
+    on_line = (x >= 0) & (x <= span * n_sp)
+    fig, (a1, a2, a3) = _fig(SIM_SIZE_IN, 3, 1, sharex=True, gridspec_kw={"height_ratios": [2.2, 1, 1]})
+    a1.plot(x[on_line], th[f"contact_force_N{sfx}"].to_numpy()[on_line], color="0.7", lw=0.6, label="contact force")
+    a1.plot(x[on_line], th[f"contact_force_filtered_N{sfx}"].to_numpy()[on_line], color="C0", lw=1.2,
+            label=f"filtered 0-{cfg['run']['filter_cutoff_Hz']:g} Hz")
+    a1.axvspan((w0 - 1) * span, w1 * span, color="C2", alpha=0.12, label=f"window (spans {w0}-{w1})")
+    fm, sd = st["mean_contact_force_N"], st["std_contact_force_N"]
+    a1.axhline(fm, color="C1", lw=1.2, label=f"Fm = {fm:.1f} N")
+    for v in (fm + 3 * sd, fm - 3 * sd):
+        a1.axhline(v, color="C1", lw=1.0, ls="--")
+    a1.axhline(EN50119_MAX_N, color="C3", lw=1.2, label="EN 50119: Fm + 3 sigma < 350 N")
+    a1.axhline(0.0, color="k", lw=0.6)
+    raw = th[f"contact_force_N{sfx}"].to_numpy()[on_line]
+    top = max(1.15 * EN50119_MAX_N, 1.3 * (fm + 3 * sd))
+    a1.set_ylim(min(-20.0, 1.1 * float(np.min(raw))), top)
+    if float(np.max(raw)) > top:  # the run-out at the far anchor can spike far above the window's forces
+        a1.annotate(f"clipped: max {float(np.max(raw)):.0f} N", (0.01, 0.95), xycoords="axes fraction", fontsize=7)
+    a1.set_ylabel("contact force [N]")
+    a1.set_title(f"{cfg['name']}: {speed['speed_km_h']:g} km/h, pantograph {p + 1} -- sigma = {sd:.1f} N, "
+                 f"Fm +/- 3 sigma = {fm + 3 * sd:.0f} / {fm - 3 * sd:.0f} N")
+    a1.legend(loc="upper right", fontsize=7, ncol=3)
+    a2.plot(x[on_line], 1e3 * th[f"head_displacement_m{sfx}"].to_numpy()[on_line], color="C4", lw=1.0)
+    a2.set_ylabel("head height [mm]")
+    lead_x = th["position_m" + ("_p1" if n_pan > 1 else "")].to_numpy()
+    for c in uplift.columns[1:]:
+        a3.plot(lead_x, uplift[c].to_numpy(), lw=0.8)
+    a3.set_ylabel("uplift at supports [mm]")
+    a3.set_xlabel("position of the leading pantograph [m]" if n_pan > 1 else "pantograph position [m]")
+    for ax in (a1, a2, a3):
+        for k in range(n_sp + 1):
+            ax.axvline(k * span, color="0.85", lw=0.6, ls=":", zorder=0)
+        ax.grid(alpha=0.2)
+    a1.set_xlim(0, span * n_sp)
+    fig.tight_layout()
+    return fig
+
+
+def pareto_figure(effects: pd.DataFrame, response: str) -> Figure:
+    """Pareto chart of the main effects on one response (the paper's Fig. 7): |coded coefficient|
+    sorted, the sign by colour, the cumulative share as a line."""
+    t = effects[(effects["response"] == response) & (effects["factor"] != "intercept")].copy()
+    t["size"] = t["coef_coded"].abs()
+    t = t.sort_values("size", ascending=False)
+    fig, ax = _fig()
+    colors = ["C3" if v > 0 else "C0" for v in t["coef_coded"]]
+    ax.bar(t["factor"], t["size"], color=colors)
+    ax.set_ylabel(f"|main effect| on {response} (per half-range)")
+    ax.set_title(f"Plackett-Burman screening: {response} (red raises it, blue lowers it)")
+    ax2 = ax.twinx()
+    total = t["size"].sum()
+    ax2.plot(t["factor"], 100 * t["size"].cumsum() / total if total > 0 else t["size"] * 0, "k.-")
+    ax2.set_ylim(0, 105)
+    ax2.set_ylabel("cumulative share [%]")
+    fig.tight_layout()
+    return fig
+
+
+def _predict(model: dict[str, Any], x: np.ndarray) -> np.ndarray:
+    from pantocli.study.rsm import ResponseSurface
+
+    return ResponseSurface.from_dict(model).predict(x)
+
+
+def main_effects_figure(model: dict[str, Any], at: np.ndarray | None = None) -> Figure:
+    """The fitted surface along each factor through the centre (or ``at``), within the factor range."""
+    names, lo, hi = model["factors"], np.array(model["low"]), np.array(model["high"])
+    base = (lo + hi) / 2 if at is None else np.asarray(at, float)
+    k = len(names)
+    fig, axes = _fig((3.0 * k, 3.2), 1, k, sharey=True, squeeze=False)
+    for i, n in enumerate(names):
+        xs = np.linspace(lo[i], hi[i], 50)
+        pts = np.tile(base, (50, 1))
+        pts[:, i] = xs
+        axes[0, i].plot(xs, _predict(model, pts), color="C0")
+        axes[0, i].set_xlabel(n)
+        axes[0, i].grid(alpha=0.3)
+    axes[0, 0].set_ylabel(model["response"])
+    fig.suptitle(f"response surface of {model['response']}: main effects ({'optimum' if at is not None else 'centre'})")
+    fig.tight_layout()
+    return fig
+
+
+def contour_figure(model: dict[str, Any], optimum: dict[str, float] | None = None) -> Figure:
+    """Contours of the surface over every pair of factors, the others at the optimum (or centre)."""
+    names, lo, hi = model["factors"], np.array(model["low"]), np.array(model["high"])
+    base = (lo + hi) / 2 if not optimum else np.array([optimum[n] for n in names])
+    pairs = list(itertools.combinations(range(len(names)), 2))
+    cols = min(5, len(pairs))
+    rows = int(np.ceil(len(pairs) / cols))
+    fig, axes = _fig((3.2 * cols, 3.0 * rows), rows, cols, squeeze=False)
+    for ax in axes.ravel()[len(pairs):]:
+        ax.axis("off")
+    for ax, (i, j) in zip(axes.ravel(), pairs, strict=False):
+        xi, xj = np.linspace(lo[i], hi[i], 40), np.linspace(lo[j], hi[j], 40)
+        gi, gj = np.meshgrid(xi, xj)
+        pts = np.tile(base, (gi.size, 1))
+        pts[:, i], pts[:, j] = gi.ravel(), gj.ravel()
+        cs = ax.contourf(gi, gj, _predict(model, pts).reshape(gi.shape), levels=14, cmap="viridis")
+        fig.colorbar(cs, ax=ax, shrink=0.8)
+        if optimum:
+            ax.plot(optimum[names[i]], optimum[names[j]], "r*", ms=12, mec="w")
+        ax.set_xlabel(names[i])
+        ax.set_ylabel(names[j])
+    fig.suptitle(f"{model['response']} over pairs of factors" + (" (optimum marked)" if optimum else ""))
+    fig.tight_layout()
+    return fig
+
+
+def predicted_vs_simulated_figure(fit: pd.DataFrame, response: str) -> Figure:
+    t = fit[fit["response"] == response]
+    fig, ax = _fig((5.5, 5.0))
+    ax.plot(t["observed"], t["predicted"], "o", color="C0")
+    lo, hi = float(min(t["observed"].min(), t["predicted"].min())), float(max(t["observed"].max(), t["predicted"].max()))
+    ax.plot([lo, hi], [lo, hi], "k--", lw=1)
+    ax.set_xlabel(f"simulated {response}")
+    ax.set_ylabel(f"predicted {response}")
+    ax.set_title("response surface: design runs")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def de_history_figure(history: pd.DataFrame, response: str) -> Figure:
+    fig, ax = _fig()
+    ax.plot(history["generation"], history["best_f"], "C0.-")
+    ax.set_xlabel("generation")
+    ax.set_ylabel(f"best objective ({response})")
+    ax.set_title("differential evolution: best value per generation")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def sweep_figure(sweep: pd.DataFrame) -> Figure:
+    """sigma, Fm + 3 sigma and Fm - 3 sigma against speed per variant (the paper's Figs. 8-9), with
+    the EN 50119 limits and 70 % of the contact wire's wave speed."""
+    fig, (a1, a2) = _fig((11.0, 4.8), 1, 2)
+    ok = sweep[sweep["status"] == "ok"]
+    for i, (name, t) in enumerate(ok.groupby("variant", sort=False)):
+        t = t.sort_values("speed_km_h")
+        a1.plot(t["speed_km_h"], t["std_contact_force_N"], "o-", color=f"C{i}", label=name)
+        a2.plot(t["speed_km_h"], t["stat_max_contact_force_N"], "o-", color=f"C{i}", label=f"{name}: Fm + 3 sigma")
+        a2.plot(t["speed_km_h"], t["stat_min_contact_force_N"], "s--", color=f"C{i}", label=f"{name}: Fm - 3 sigma")
+    a2.axhline(EN50119_MAX_N, color="C3", lw=1.2, label="EN 50119 limits")
+    a2.axhline(0.0, color="C3", lw=1.2)
+    if len(ok):
+        r = ok.iloc[0]
+        c_kmh = r["speed_km_h"] / r["speed_over_wave_speed"]
+        for ax in (a1, a2):
+            ax.axvline(0.7 * c_kmh, color="0.4", ls=":", label=f"70 % of wave speed ({0.7 * c_kmh:.0f} km/h)")
+    a1.set_ylabel("sigma [N]")
+    a2.set_ylabel("statistical max / min [N]")
+    for ax in (a1, a2):
+        ax.set_xlabel("speed [km/h]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("speed sweep")
+    fig.tight_layout()
+    return fig
+
+
+def receptance_figure(freq_Hz: np.ndarray, H: np.ndarray, resonances_Hz: list[float], title: str,
+                      measured: pd.DataFrame | None = None, fitted: np.ndarray | None = None) -> Figure:
+    """Magnitude and phase of the head receptance (the paper's Fig. 2)."""
+    fig, (a1, a2) = _fig((8.0, 6.0), 2, 1, sharex=True)
+    a1.semilogy(freq_Hz, np.abs(H), color="C0", label="model")
+    a2.plot(freq_Hz, np.degrees(np.angle(H)), color="C0")
+    if measured is not None:
+        a1.semilogy(measured["frequency_Hz"], measured["magnitude_m_N"], "k.", ms=3, label="measured")
+        if "phase_deg" in measured:
+            a2.plot(measured["frequency_Hz"], measured["phase_deg"], "k.", ms=3)
+    if fitted is not None:
+        a1.semilogy(freq_Hz, np.abs(fitted), color="C3", ls="--", label="fitted")
+        a2.plot(freq_Hz, np.degrees(np.angle(fitted)), color="C3", ls="--")
+    for f in resonances_Hz:
+        a1.axvline(f, color="0.6", ls=":")
+        a1.annotate(f"{f:.2f} Hz", (f, a1.get_ylim()[1]), fontsize=7, va="top", rotation=90)
+    a1.set_ylabel("|head displacement / force| [m/N]")
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("frequency [Hz]")
+    a1.set_title(title)
+    a1.legend(fontsize=8)
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,161 @@
+"""Plots, `panto plot`, receptance (and its fit), and the study report opened in a real browser."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import struct
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from pantocli.cli import main
+from pantocli.config.loader import load_piece
+from pantocli.model.receptance import fit_receptance, receptance, resonances_Hz
+from tests.conftest import CONFIGS, DATA
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", path
+    return struct.unpack(">II", head[16:24])
+
+
+@pytest.fixture(scope="module")
+def study_out(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("study")
+    shutil.copy(DATA / "tiny.yaml", d / "tiny.yaml")
+    shutil.copy(DATA / "tiny-study.yaml", d / "tiny-study.yaml")
+    res = CliRunner().invoke(main, ["study", str(d / "tiny-study.yaml"), "--out", str(d / "out"), "--jobs", "2",
+                                    "--quiet"])
+    assert res.exit_code == 0, res.output
+    return d / "out"
+
+
+def test_simulate_plot_writes_images(tiny_path, tmp_path):
+    res = CliRunner().invoke(main, ["simulate", str(tiny_path), "--plot", "--quiet", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    assert png_size(tmp_path / "contact_force.png") == (1100, 800)
+    assert (tmp_path / "contact_force.svg").stat().st_size > 10_000
+    up = pd.read_csv(tmp_path / "support_uplift.csv")
+    assert list(up.columns) == ["time_s", "uplift_mm_at_60m", "uplift_mm_at_120m"]
+
+
+def test_study_plots_and_sizes(study_out):
+    expected = {
+        "screening/pareto_sigma.png": (800, 500), "screening/pareto_Fm.png": (800, 500),
+        "fit/main_effects_sigma.png": (600, 320), "fit/contours_sigma.png": (320, 300),
+        "fit/predicted_vs_simulated_sigma.png": (550, 500), "de/de_history.png": (800, 500),
+        "sweep/sweep.png": (1100, 480),
+    }
+    for rel, size in expected.items():
+        p = study_out / rel
+        assert p.is_file(), rel
+        assert png_size(p) == size, rel
+        assert p.with_suffix(".svg").stat().st_size > 5_000
+
+
+def test_plot_command_redraws_and_names_missing_file(study_out, tmp_path):
+    shutil.copytree(study_out / "fit", tmp_path / "fit")
+    for f in (tmp_path / "fit").glob("*.png"):
+        f.unlink()
+    res = CliRunner().invoke(main, ["plot", str(tmp_path / "fit")])
+    assert res.exit_code == 0, res.output
+    assert len(list((tmp_path / "fit").glob("*.png"))) == 6
+    (tmp_path / "fit" / "fit.csv").unlink()
+    res = CliRunner().invoke(main, ["plot", str(tmp_path / "fit")])
+    assert res.exit_code == 2
+    assert "fit.csv: missing" in res.output
+    sim = tmp_path / "sim"
+    CliRunner().invoke(main, ["simulate", str(DATA / "tiny.yaml"), "--quiet", "--out", str(sim)])
+    (sim / "support_uplift.csv").unlink()
+    res = CliRunner().invoke(main, ["plot", str(sim)])
+    assert res.exit_code == 2 and "support_uplift.csv: missing" in res.output
+    res = CliRunner().invoke(main, ["plot", str(tmp_path / "nothing-here")])
+    assert res.exit_code == 2
+
+
+def test_receptance_command(tmp_path):
+    res = CliRunner().invoke(main, ["receptance", str(CONFIGS / "s50-1-305.yaml"), "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    t = pd.read_csv(tmp_path / "receptance.csv")
+    assert len(t) == 400 and t["frequency_Hz"].max() == pytest.approx(20.0)
+    meta = json.loads((tmp_path / "receptance.json").read_text())
+    assert len(meta["resonances_Hz"]) == 2 and "6.480 Hz" in res.output
+    # a resonance is where the magnitude peaks (light damping)
+    for f0 in meta["resonances_Hz"]:
+        near = t[(t["frequency_Hz"] - f0).abs() < 1.0]
+        assert abs(near.loc[near["magnitude_m_N"].idxmax(), "frequency_Hz"] - f0) < 0.4
+    assert png_size(tmp_path / "receptance.png") == (800, 600)
+
+
+def test_receptance_fit_recovers_known_pantograph(tmp_path):
+    """Receptance of the Table 1 pantograph with 1 % magnitude noise and 0.5 deg phase noise, fitted
+    from a start 15-40 % off: every parameter within 2 % (the noise limits it to ~0.5 %)."""
+    true = load_piece(CONFIGS / "pantograph" / "lee-park-3dof.yaml", "pantograph")
+    f = np.linspace(0.5, 20, 200)
+    H = receptance(true, f)
+    rng = np.random.default_rng(1)
+    meas = pd.DataFrame({"frequency_Hz": f, "magnitude_m_N": np.abs(H) * (1 + 0.01 * rng.standard_normal(len(f))),
+                         "phase_deg": np.degrees(np.angle(H)) + 0.5 * rng.standard_normal(len(f))})
+    meas.to_csv(tmp_path / "measured.csv", index=False)
+    start = true.model_copy(update={"masses_kg": [7.0, 10.0, 12.0], "stiffnesses_N_m": [10000.0, 16000.0, 0.0],
+                                    "dampings_Ns_m": [40.0, 0.0, 50.0]})
+    r = fit_receptance(start, meas["frequency_Hz"], meas["magnitude_m_N"], meas["phase_deg"], seed=0)
+    for field in ("masses_kg", "stiffnesses_N_m", "dampings_Ns_m"):
+        got, want = np.array(getattr(r.pantograph, field)), np.array(getattr(true, field))
+        assert np.allclose(got, want, rtol=0.02), field
+    assert r.pantograph.stiffnesses_N_m[2] == 0.0 and r.pantograph.dampings_Ns_m[1] == 0.0
+    assert resonances_Hz(r.pantograph, 20) == pytest.approx(resonances_Hz(true, 20), rel=0.01)
+    # the same through the command line, writing a YAML ready for configs/pantograph/
+    start_yaml = tmp_path / "start.yaml"
+    import yaml
+
+    start_yaml.write_text(yaml.safe_dump(start.model_dump(mode="json")))
+    res = CliRunner().invoke(main, ["receptance", str(start_yaml), "--measured", str(tmp_path / "measured.csv"),
+                                    "--fit", "--out", str(tmp_path / "fit")])
+    assert res.exit_code == 0, res.output
+    fitted = load_piece(tmp_path / "fit" / "fitted_pantograph.yaml", "pantograph")
+    assert np.allclose(fitted.masses_kg, true.masses_kg, rtol=0.02)
+    assert png_size(tmp_path / "fit" / "receptance.png") == (800, 600)
+
+
+def test_report_written(study_out):
+    html = (study_out / "report.html").read_text()
+    md = (study_out / "report.md").read_text()
+    for text in ("Study file", "Model", "ANOVA of sigma", "main effects on sigma", "optimum of sigma",
+                 "speed sweep with the EN 50119 verdict", "Provenance"):
+        assert text in html and text in md, text
+    n_img = html.count("<img ")
+    assert n_img >= 10 and html.count("data:image/png;base64,") == n_img
+    for ref in re.findall(r"\(report_files/([^)]+)\)", md):
+        assert (study_out / "report_files" / ref).is_file()
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        if shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+def test_report_in_headless_browser(study_out, tmp_path):
+    browser = _chromium()
+    if browser is None:
+        pytest.skip("no Chromium on this machine (.ci/run installs Debian's chromium where it can)")
+    cmd = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+           "--disable-background-networking", "--disable-component-update", "--disable-sync",
+           f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=10000", "--dump-dom",
+           (study_out / "report.html").resolve().as_uri()]
+    dom = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env={**os.environ, "HOME": str(tmp_path)}).stdout
+    m = re.search(r'data-images-loaded="(\d+)"[^>]*data-images-total="(\d+)"[^>]*data-tables="(\d+)"', dom)
+    assert m, dom[:500]
+    loaded, total, tables = map(int, m.groups())
+    assert total >= 10 and loaded == total
+    assert tables >= 10
