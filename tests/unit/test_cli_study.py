@@ -203,3 +203,23 @@ def test_dask_backend_on_local_cluster(tiny_study, tmp_path):
     res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "l"), "--jobs", "1", "--quiet"])
     local_runs = pd.read_csv(tmp_path / "l" / "screening" / "runs.csv")
     pd.testing.assert_frame_equal(_strip(dask_runs), _strip(local_runs))
+
+
+def test_de_on_the_simulator_same_seed_serial_or_parallel(tiny_study, tmp_path):
+    """optimise-de straight on the FE model: each generation's runs go through the runner and are
+    recorded in runs.csv; with the same seed, --jobs 1 and --jobs 2 give the same optimum."""
+    data = yaml.safe_load(tiny_study.read_text())
+    data["steps"] = [{"type": "optimise-de", "name": "de", "objective": "simulator", "factors": ["C2"],
+                      "response": "sigma", "popsize": 5, "maxiter": 2, "tol": 0.0}]
+    p = tmp_path / "desim.yaml"
+    p.write_text(yaml.safe_dump(data))
+    opts = {}
+    for jobs in ("1", "2"):
+        res = CliRunner().invoke(main, ["optimise-de", str(p), "--out", str(tmp_path / jobs), "--jobs", jobs, "--quiet"])
+        assert res.exit_code == 0, res.output
+        opts[jobs] = json.loads((tmp_path / jobs / "de" / "optimum.json").read_text())
+        runs = pd.read_csv(tmp_path / jobs / "de" / "runs.csv")
+        assert len(runs) == opts[jobs]["nfev"] and (runs["status"] == "ok").all()
+        assert 70.0 <= opts[jobs]["x"]["C2"] <= 110.0
+        assert runs["sigma"].min() == pytest.approx(opts[jobs]["f"])
+    assert opts["1"]["x"] == opts["2"]["x"] and opts["1"]["f"] == opts["2"]["f"]
