@@ -378,10 +378,10 @@ def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failure
             _report(ctx, step, res)
     if not no_report:
         from pantocli.io.report import write_report
-        from pantocli.plot.folder import plot_folder
+        from pantocli.plot.folder import plot_study
         from pantocli.plot.report import build_report
 
-        plot_folder(ctx.out)
+        plot_study(ctx.out)
         write_report(ctx.out, build_report(ctx.out))
     if not quiet:
         click.echo(f"\nstudy {ctx.study.config.name}: {len(steps)} step(s) in {time.perf_counter() - t0:.1f} s -> {ctx.out}/"

@@ -103,3 +103,13 @@ def plot_folder(folder: Path | str) -> list[Path]:
         for d in subs:
             out += plot_folder(d)
     return out
+
+
+def plot_study(folder: Path | str) -> list[Path]:
+    """After a study: the plots of every step folder that has something to plot (none is no error)."""
+    folder = Path(folder)
+    out: list[Path] = []
+    for d in sorted(p for p in folder.iterdir() if p.is_dir()):
+        if any((d / m).is_file() for m in MARKERS):
+            out += plot_folder(d)
+    return out
