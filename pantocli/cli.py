@@ -320,9 +320,6 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
     out = Path(out_dir) if out_dir else path.parent
     res = fit_runs(pd.read_csv(path), read_json(info_path), list(responses), out, str(path))
     if not quiet:
-        class _S:
-            type, folder = "fit-rsm", str(out)
-
         click.echo(f"wrote rsm.json, coefficients.csv, anova.csv to {out}/")
         for name, s in res.surfaces.items():
             st = s.stats

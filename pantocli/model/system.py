@@ -85,10 +85,6 @@ class System:
                 sp.block_diag(blocks_k, format="csr"), f)
 
 
-def build_catenary_cached(config: SimulationConfig) -> CatenaryModel:
-    return build_catenary(config.catenary, config.run)
-
-
 def build_system(config: SimulationConfig, speed_km_h: float, cat: CatenaryModel | None = None) -> System:
     """Assemble the system at one speed (the catenary may be reused across speeds)."""
     cat = cat if cat is not None else build_catenary(config.catenary, config.run)

@@ -1,9 +1,8 @@
 """Designs of experiments in coded units (-1 / +1 and star points), kept apart from scaling.
 
 Plackett-Burman (1946): N-run two-level screening designs for up to N - 1 factors, built by cyclic
-shifts of the published generator row plus a row of minus signs (N = 12, 20, 24, 36, 44), by
-Sylvester's construction for powers of two, and by Paley's construction (quadratic residues) for
-N = 28 is not covered; those sizes raise a clear error.
+shifts of the published generator row plus a row of minus signs (N = 12, 20, 24, 36, 44) and by
+Sylvester's construction for powers of two. Other sizes (28, 40, ...) raise a clear error.
 
 Central composite designs (Box and Wilson): a full 2^k factorial, 2k star points at +/- alpha,
 centre points; alpha rotatable (2^k)^(1/4), orthogonal, face-centred (1) or given; circumscribed

@@ -64,10 +64,6 @@ class Response(_Frozen):
     speed_km_h: Annotated[float, Field(gt=0)]
     pantograph: Annotated[int, Field(ge=1)] = Field(default=1, description="1 = leading.")
 
-    @property
-    def column(self) -> str:
-        return self.name
-
 
 class _Step(_Frozen):
     name: str | None = Field(default=None, description="Output subfolder; default: the step type.")

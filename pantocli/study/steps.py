@@ -7,7 +7,6 @@ report through the ``log`` callback the CLI gives them; files go through :mod:`p
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -438,6 +437,3 @@ STEP_TYPES = {"plackett-burman": plackett_burman_step, "ccd": ccd_step, "fit-rsm
 def run_step(ctx: StudyContext, step) -> Any:
     return STEP_TYPES[step.type](ctx, step)
 
-
-def finite(v: Any) -> bool:
-    return isinstance(v, (int, float)) and math.isfinite(v)
