@@ -66,7 +66,9 @@ def statistics(config: SimulationConfig, res: SimulationResult, filtered_N: NDAr
     mean = float(np.mean(fw))
     std = float(np.std(fw))
     sup_in = (res.support_x_m >= a - 1e-9) & (res.support_x_m <= b + 1e-9)
-    rise = res.support_height_m[:, sup_in] - res.support_height_m[0, sup_in]
+    # rise at the window's steady arms while this pantograph is in the window (with several
+    # pantographs each gets its own passage; for one, this is the largest rise of the whole run)
+    rise = res.support_height_m[inside][:, sup_in] - res.support_height_m[0, sup_in]
     uplift = float(np.max(rise)) * 1e3 if rise.size else 0.0
     return Statistics(
         mean_contact_force_N=mean,
