@@ -43,9 +43,10 @@ def write_manifest(folder: Path, study, step: str, seed: int, jobs: int, started
 class RunsTable:
     """runs.csv of a step: rows in design order, rewritten atomically as each run finishes."""
 
-    def __init__(self, path: Path, order: list[str], resume: bool):
+    def __init__(self, path: Path, order: list[str] | None, resume: bool):
+        """``order``: the run ids in design order; None keeps every recorded row in file order."""
         self.path = path
-        self.order = {rid: i for i, rid in enumerate(order)}
+        self.order = {rid: i for i, rid in enumerate(order or [])}
         self.rows: dict[str, dict[str, Any]] = {}
         if resume and path.is_file():
             try:
@@ -53,9 +54,10 @@ class RunsTable:
             except (pd.errors.EmptyDataError, pd.errors.ParserError):
                 old = pd.DataFrame()
             for rec in old.to_dict("records"):
-                if rec.get("run_id") in self.order:
+                if order is None or rec.get("run_id") in self.order:
                     rec["message"] = "" if pd.isna(rec.get("message")) else rec["message"]
                     self.rows[rec["run_id"]] = rec
+                    self.order.setdefault(rec["run_id"], len(self.order))
 
     def known_hashes(self) -> set[str]:
         return {str(r["input_hash"]) for r in self.rows.values()}

@@ -283,10 +283,16 @@ class SimulatorMap:
         for x in xs:
             self.counter += 1
             specs.append(self.objective.spec(np.asarray(x), f"de-{self.counter:05d}"))
-        self.table.order.update({s.run_id: len(self.table.order) + i for i, s in enumerate(specs)})
-        rows = self.runner.run(specs, on_result=lambda r: self.table.add(add_responses(r, list(self.objective.responses))),
-                               label="de generation")
-        return [self.objective.from_row(dict(r)) for r in rows]
+        for s in specs:
+            self.table.order.setdefault(s.run_id, len(self.table.order))
+        # with --resume, rows recorded by an earlier (killed) run with the same inputs are reused:
+        # the same seed asks for the same trial vectors in the same order
+        known = {str(r["input_hash"]): r for r in self.table.rows.values()}
+        todo = [s for s in specs if s.input_hash not in known]
+        self.runner.run(todo, on_result=lambda r: self.table.add(add_responses(r, list(self.objective.responses))),
+                        label="de generation")
+        by_hash = {str(r["input_hash"]): r for r in self.table.rows.values()}
+        return [self.objective.from_row(dict(by_hash[s.input_hash])) for s in specs]
 
 
 def _de_settings(step: OptimiseDEStep, seed: int) -> DESettings:
@@ -331,7 +337,7 @@ def optimise_step(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | 
         responses = [cfg.response(n) for n in dict.fromkeys([step.response] + [c.response for c in step.constraints])]
         sim = SimulatorObjective(ctx.base_dict, tuple((n, cfg.factor(n).path) for n in names), tuple(responses),
                                  step.response, step.minimise, cons, step.penalty, cfg.solver)
-        table = RunsTable(folder / "runs.csv", [], False)
+        table = RunsTable(folder / "runs.csv", None, ctx.resume)
         res = minimise(sim, list(zip(lo, hi, strict=True)), settings, workers=SimulatorMap(sim, ctx.runner, table))
     x = {n: float(v) for n, v in zip(names, res.x, strict=True)}
     optimum: dict[str, Any] = {

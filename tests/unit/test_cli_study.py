@@ -223,3 +223,20 @@ def test_de_on_the_simulator_same_seed_serial_or_parallel(tiny_study, tmp_path):
         assert 70.0 <= opts[jobs]["x"]["C2"] <= 110.0
         assert runs["sigma"].min() == pytest.approx(opts[jobs]["f"])
     assert opts["1"]["x"] == opts["2"]["x"] and opts["1"]["f"] == opts["2"]["f"]
+
+
+def test_de_on_the_simulator_resumes(tiny_study, tmp_path):
+    """A resumed simulator DE reuses every recorded run (same seed, same trial vectors)."""
+    data = yaml.safe_load(tiny_study.read_text())
+    data["steps"] = [{"type": "optimise-de", "name": "de", "objective": "simulator", "factors": ["C2"],
+                      "response": "sigma", "popsize": 5, "maxiter": 2, "tol": 0.0}]
+    p = tmp_path / "desim.yaml"
+    p.write_text(yaml.safe_dump(data))
+    args = ["optimise-de", str(p), "--out", str(tmp_path / "o"), "--jobs", "1", "--quiet"]
+    assert CliRunner().invoke(main, args).exit_code == 0
+    first = pd.read_csv(tmp_path / "o" / "de" / "runs.csv")
+    opt1 = json.loads((tmp_path / "o" / "de" / "optimum.json").read_text())
+    assert CliRunner().invoke(main, [*args, "--resume"]).exit_code == 0
+    again = pd.read_csv(tmp_path / "o" / "de" / "runs.csv")
+    assert (again["wall_time_s"].to_numpy() == first["wall_time_s"].to_numpy()).all()   # nothing rerun
+    assert json.loads((tmp_path / "o" / "de" / "optimum.json").read_text())["x"] == opt1["x"]
