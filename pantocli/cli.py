@@ -75,6 +75,16 @@ def _resolve_config(name: str) -> Path:
     raise ConfigError(f"{name}: no such run file (looked in ., ./configs and {CONFIG_ROOT})")
 
 
+def _resolve_pantograph_or_run(name: str) -> Path:
+    """A path, a pantograph name (configs/pantograph/NAME.yaml) or a run file name."""
+    from pantocli.config.loader import CONFIG_ROOT
+
+    for cand in (Path(name), Path("configs/pantograph") / f"{name}.yaml", CONFIG_ROOT / "pantograph" / f"{name}.yaml"):
+        if cand.is_file():
+            return cand
+    return _resolve_config(name)
+
+
 def _stats_table(outcome) -> str:
     names = list(SHORT)
     head = ["speed [km/h]", "panto"] + [SHORT[n] for n in names] + ["EN 50119", "v/c"]
@@ -436,10 +446,7 @@ def receptance_cmd(config, fmax, points, measured, fit, bounds, seed, out_dir):
     from pantocli.model.receptance import fit_receptance, receptance, resonances_Hz
     from pantocli.plot.figures import receptance_figure
 
-    path = Path(config)
-    if not path.is_file():
-        path = _resolve_config(config) if not (Path("configs/pantograph") / f"{config}.yaml").is_file() \
-            else Path("configs/pantograph") / f"{config}.yaml"
+    path = _resolve_pantograph_or_run(config)
     data = read_yaml(path)
     pan = load_piece(path, "pantograph") if "masses_kg" in data else load_config(path).pantograph
     if fit and not measured:
