@@ -17,7 +17,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-EN50119_MAX_N = 350.0
+from pantocli.post.statistics import EN50119_MAX_N
+
 SIM_SIZE_IN = (11.0, 8.0)
 SMALL_SIZE_IN = (8.0, 5.0)
 DPI = 100
