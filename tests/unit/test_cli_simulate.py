@@ -65,3 +65,12 @@ def test_validate_fails_with_exit_1_when_a_range_is_missed(tmp_path):
                                     "--set", "run.element_length_m=1.0", "--set", "run.time_step_s=0.002"])
     assert res.exit_code == 1, res.output
     assert "FAIL" in res.output and "NOT accepted" in res.output
+
+
+def test_validate_accepts_the_reference_case(tmp_path):
+    res = CliRunner().invoke(main, ["validate", "en50318", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    assert "16 of 16 inside their ranges: accepted" in res.output
+    assert res.output.count(" pass") == 16
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [s["speed_km_h"] for s in summary["speeds"]] == [250.0, 300.0]
