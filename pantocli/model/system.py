@@ -6,8 +6,9 @@ penalty contact, which is handled per step as a low-rank term.
 
 Contact of pantograph p at position x: penetration ``delta = g^T u`` with ``g = e_head - N(x)``
 (N: the Hermite interpolation of the contact-wire height, on the 4 unknowns of the element under
-the head). Outside the line the head runs on the anchors' level (a rigid surface at design height,
-``g = e_head``), so a pantograph that has not yet entered the line sits still in its static state.
+the head; :func:`pantocli.model.contact.contact_geometry`). Outside the line the head runs on the
+anchors' level (a rigid surface at design height, ``g = e_head``), so a pantograph that has not yet
+entered the line sits still in its static state.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 
 from pantocli.config.schema import SimulationConfig
 from pantocli.model.catenary import DOF_PER_NODE, TC, WC, CatenaryModel, build_catenary
+from pantocli.model.contact import contact_geometry
 from pantocli.model.pantograph import PantographMatrices, pantograph_matrices
 
 
@@ -57,22 +59,12 @@ class System:
         return x0 + self.speed_m_s * np.asarray(t_s)[..., None]
 
     def contact_vector(self, p: int, x_m: float) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-        """Sparse g for pantograph p at x: 5 indices and values (a fixed unknown has value 0)."""
-        idx = np.zeros(5, dtype=np.int64)
-        val = np.zeros(5)
-        idx[0] = self.head_index(p)
-        val[0] = 1.0
-        x = self.cat.mesh.x_m
-        if x[0] <= x_m <= x[-1]:
-            e = min(int(np.searchsorted(x, x_m, side="right")) - 1, len(x) - 2)
-            h = x[e + 1] - x[e]
-            xi = (x_m - x[e]) / h
-            n = np.array([1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3),
-                          3 * xi**2 - 2 * xi**3, h * (-(xi**2) + xi**3)])
-            d = self.elem_dofs[e]
-            mask = d >= 0
-            idx[1:][mask] = d[mask]
-            val[1:][mask] = -n[mask]
+        """Sparse g for pantograph p at x: 5 indices and values, head first (a fixed or absent wire
+        unknown has index 0 and value 0)."""
+        widx, wval = contact_geometry(self.cat.mesh.x_m, self.elem_dofs, float(x_m))
+        mask = widx >= 0
+        idx = np.concatenate([[self.head_index(p)], np.where(mask, widx, 0)]).astype(np.int64)
+        val = np.concatenate([[1.0], np.where(mask, wval, 0.0)])
         return idx, val
 
     def block_matrices(self) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix, NDArray[np.float64]]:

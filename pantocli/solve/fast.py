@@ -1,48 +1,61 @@
-"""The fast solver (default): the same equations as :mod:`pantocli.solve.reference`, solved with
-one factorisation.
+"""The fast solver (default): B design points on one mesh advance in lockstep through one compiled
+loop; a single run is the batch of one.
 
-The catenary's effective matrix ``A = a0 M + (1 - alpha)(a1 C + K)`` (every dropper taut, no contact)
-is constant and banded (half-bandwidth 5): it is factorised once (``cholesky_banded``). Each
-pantograph block is a small dense matrix, inverted once. Per step, the active set (slack droppers,
-heads in contact) enters as a low-rank correction solved exactly with the Woodbury identity:
+``simulate_batch(systems)`` takes systems that share the mesh, the speed, the time step and
+integrator, the train (pantograph offsets, number of masses) and the run's positions; they may
+differ in anything else. Points that differ only in the pantograph, its static or aerodynamic
+force, or the contact stiffness share the catenary's factorisation (one banded LDL^T); points that
+change catenary values (tensions, masses, dropper or support stiffness, damping) carry their own
+factors per lane. The stages and their equations are in :mod:`pantocli.solve.kernels`; the
+reference solver (:mod:`pantocli.solve.reference`) solves the same equations with plain SciPy.
 
-    u = u0 + (1 - alpha) kd sum_S s_j z_j - (1 - alpha) kc sum_P delta_p z_p
-
-with ``u0 = A^-1 b``, ``z_j = A^-1 d_j`` (precomputed for every dropper) and ``z_p = A^-1 g_p``
-(one band solve per pantograph and step, g moves with the head). The unknown dropper extensions s
-and penetrations delta solve a system of size |S| + |P|.
-
-The time loop is compiled with numba (``cache=True``: compiled once per machine).
+A lane whose active set does not settle, or whose numbers stop being finite, fails alone: its
+entry in the result list is a :class:`~pantocli.errors.ConvergenceError`, the other lanes finish.
 """
 
 from __future__ import annotations
 
+import hashlib
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
-from numba import njit
 from numpy.typing import NDArray
 
 from pantocli.errors import ConvergenceError
 from pantocli.model.system import System
-from pantocli.solve.common import (
-    MAX_ACTIVE_SET_ITERATIONS,
-    Integrator,
-    SimulationResult,
-    static_state,
-    time_grid,
-)
+from pantocli.solve import kernels as kn
+from pantocli.solve.common import MAX_ACTIVE_SET_ITERATIONS, Integrator, SimulationResult, static_state, time_grid
+from pantocli.solve.simd import LaneWidth
+
+BW = kn.BAND
+_ONE = LaneWidth(1)
 
 
-def _diagonals(A: sp.spmatrix, bw: int) -> NDArray[np.float64]:
-    """Lower diagonals of a symmetric banded matrix: ``T[k, j] = A[j + k, j]``, shape (bw + 1, n)."""
-    A = sp.csr_matrix(A)
-    T = np.zeros((bw + 1, A.shape[0]))
-    for k in range(bw + 1):
-        T[k, : A.shape[0] - k] = A.diagonal(-k)
-    return T
+LANES = 8   # lanes per group of a batch: two AVX vectors of 4, two independent chains per sweep
+
+
+def lane_layout(n_lanes: int) -> tuple[int, int]:
+    """Groups G and lanes per group L of a batch: a single run is one scalar lane (L = 1); a batch
+    goes in groups of 8 lanes, the last one padded with copies of the first lane. (One width for
+    every batch keeps the compiled versions to three: single, batch, batch with per-lane factors.)"""
+    if n_lanes == 1:
+        return 1, 1
+    return -(-n_lanes // LANES), LANES
+
+
+@dataclass(frozen=True)
+class Factor:
+    """The catenary's effective matrix factorised, and what every step reuses."""
+
+    U: NDArray[np.float64]       # (n + 5, 6): U[i, k] = L[i, i - k], zero rows past the end
+    dinv: NDArray[np.float64]    # (n,) 1 / diag(D)
+    Zd: NDArray[np.float64]      # (nd, n) A^-1 d_j, cut below kernels.TAIL of each column's peak
+    lo: NDArray[np.int64]        # (nd,) first row of each column's support
+    hi: NDArray[np.int64]        # (nd,) one past its last row
+    DZ: NDArray[np.float64]      # (nd, nd) d_i^T z_j
 
 
 def _bandwidth(A: sp.spmatrix) -> int:
@@ -50,376 +63,230 @@ def _bandwidth(A: sp.spmatrix) -> int:
     return int(np.max(np.abs(c.row - c.col))) if c.nnz else 0
 
 
-_FM = {"contract"}  # allow fused multiply-add only; no reassociation
+def factorise(system: System, it: Integrator) -> Factor:
+    """LDL^T of ``A = a0 M + w1 (a1 C + K)`` of the catenary (banded Cholesky), and the dropper
+    columns ``z_j = A^-1 d_j``."""
+    cat = system.cat
+    if max(_bandwidth(cat.M), _bandwidth(cat.K), _bandwidth(cat.C)) > BW:
+        raise AssertionError("catenary matrices must have half-bandwidth 5")
+    n = cat.n
+    A = (it.a0 * cat.M + it.w1 * (it.a1 * cat.C + cat.K)).tocsr()
+    ab = np.zeros((BW + 1, n))
+    for k in range(BW + 1):
+        ab[k, : n - k] = A.diagonal(-k)
+    Lab = sla.cholesky_banded(ab, lower=True)            # Lab[k, j] = L[j + k, j]
+    diag = Lab[0].copy()
+    U = np.zeros((n + BW, BW + 1))
+    for k in range(1, BW + 1):
+        U[k:n, k] = Lab[k, : n - k] / diag[: n - k]
+    nd = len(cat.dropper_m)
+    Drhs = np.zeros((n, nd))
+    Drhs[cat.dropper_m, np.arange(nd)] = 1.0
+    Drhs[cat.dropper_c, np.arange(nd)] = -1.0
+    Zd = np.ascontiguousarray(sla.cho_solve_banded((Lab, True), Drhs).T)
+    big = np.abs(Zd) > kn.TAIL * np.max(np.abs(Zd), axis=1, keepdims=True)
+    Zd = np.where(big, Zd, 0.0)
+    lo = np.argmax(big, axis=1).astype(np.int64)
+    hi = (n - np.argmax(big[:, ::-1], axis=1)).astype(np.int64)
+    DZ = np.ascontiguousarray(Zd[:, cat.dropper_m].T - Zd[:, cat.dropper_c].T)
+    return Factor(U=U, dinv=1.0 / diag**2, Zd=Zd, lo=lo, hi=hi, DZ=DZ)
 
 
-@njit(cache=True, fastmath=_FM, inline="never")
-def _forward(U, y, start):
-    """L z = y in place from row ``start`` (rows before it are zero)."""
-    n = y.shape[0]
-    y1 = 0.0
-    y2 = 0.0
-    y3 = 0.0
-    y4 = 0.0
-    y5 = 0.0
-    for i in range(start, n):
-        t = y[i] - U[i, 5] * y5 - U[i, 4] * y4 - U[i, 3] * y3 - U[i, 2] * y2
-        t = t - U[i, 1] * y1
-        y[i] = t
-        y5 = y4
-        y4 = y3
-        y3 = y2
-        y2 = y1
-        y1 = t
+def catenary_key(system: System, it: Integrator) -> str:
+    """Hash of everything the catenary's factorisation and loads depend on (values, not names)."""
+    cat = system.cat
+    h = hashlib.sha256()
+    for a in (cat.M.data, cat.M.indices, cat.C.data, cat.K.data, cat.K.indices, cat.f, cat.dropper_e0_m,
+              np.array([cat.dropper_k_N_m, it.a0, it.a1, it.w1])):
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
 
 
-@njit(cache=True, fastmath=_FM, inline="never")
-def _scale(y, d):
-    for i in range(y.shape[0]):
-        y[i] *= d[i]
+def _ell(mats: list[sp.csr_matrix]) -> NDArray[np.int64]:
+    """ELL column pattern (n, K) of the union of the matrices' nonzeros; short rows are padded
+    with their own index (and a zero value, see :func:`_ell_values`)."""
+    P = abs(mats[0])
+    for m in mats[1:]:
+        P = P + abs(m)
+    P = sp.csr_matrix(P)
+    P.sort_indices()
+    counts = np.diff(P.indptr)
+    n, K = P.shape[0], int(counts.max())
+    cols = np.repeat(np.arange(n, dtype=np.int64)[:, None], K, axis=1)
+    for r in range(K):
+        rows = np.flatnonzero(counts > r)
+        cols[rows, r] = P.indices[P.indptr[rows] + r]
+    return cols
 
 
-@njit(cache=True, fastmath=_FM, inline="never")
-def _backward(U, y):
-    """L^T x = y in place; U has 5 zero rows past the end, the carried values start at zero."""
-    n = y.shape[0]
-    y1 = 0.0
-    y2 = 0.0
-    y3 = 0.0
-    y4 = 0.0
-    y5 = 0.0
-    for i in range(n - 1, -1, -1):
-        t = y[i] - U[i + 5, 5] * y5 - U[i + 4, 4] * y4 - U[i + 3, 3] * y3 - U[i + 2, 2] * y2
-        t = t - U[i + 1, 1] * y1
-        y[i] = t
-        y5 = y4
-        y4 = y3
-        y3 = y2
-        y2 = y1
-        y1 = t
+def _ell_values(A: sp.csr_matrix, cols: NDArray[np.int64]) -> NDArray[np.float64]:
+    n, K = cols.shape
+    rows = np.repeat(np.arange(n), K)
+    vals = np.asarray(sp.csr_matrix(A)[rows, cols.ravel()]).reshape(cols.shape)
+    # a row's real columns increase strictly; the padding repeats the row index after them
+    real = np.ones(cols.shape, dtype=bool)
+    real[:, 1:] = cols[:, 1:] > cols[:, :-1]
+    real = np.cumprod(real, axis=1).astype(bool)
+    return np.ascontiguousarray(np.where(real, vals, 0.0))
 
 
-@njit(cache=True, fastmath=_FM)
-def _solve(U, dinv, y, start):
-    """Solve A x = y in place, A = L D L^T, y zero before ``start``.
+def _lanes(arrays: list[NDArray[np.float64]], G: int, L: int) -> NDArray[np.float64]:
+    """Stack per-lane arrays of shape S into (G, *S, L), padding with the first lane."""
+    B = G * L
+    a = list(arrays) + [arrays[0]] * (B - len(arrays))
+    st = np.stack(a, axis=-1)                           # (*S, B)
+    st = st.reshape((*st.shape[:-1], G, L))
+    return np.ascontiguousarray(np.moveaxis(st, -2, 0))  # (G, *S, L)
 
-    L is unit lower triangular with half-bandwidth 5, stored by rows: ``U[i, k] = L[i, i - k]``
-    (k = 1..5), shape (n + 5, 6) with zero rows past the end; ``dinv = 1 / diag(D)``. Each sweep
-    is a chain of dependent rows; the last five values ride in registers (no store-to-load round
-    trip) and the nearest one is applied last, so a single fused multiply-add sits on the chain.
-    The sweeps are separate, never-inlined functions: fused into one, LLVM compiled them to code
-    1.8x slower (measured: 70 us against 40 us for 10 403 unknowns).
+
+def _check_compatible(systems: list[System]) -> None:
+    s0 = systems[0]
+    r0 = s0.config.run
+    for i, s in enumerate(systems[1:], start=1):
+        r = s.config.run
+        same = (s.speed_m_s == s0.speed_m_s and r.time_step_s == r0.time_step_s
+                and r.integrator == r0.integrator and (r.integrator != "hht" or r.hht_alpha == r0.hht_alpha)
+                and r.start_position_m == r0.start_position_m and r.end_position_m == r0.end_position_m
+                and np.array_equal(s.offsets_m, s0.offsets_m) and s.n_p == s0.n_p
+                and s.cat.n == s0.cat.n and np.array_equal(s.cat.mesh.x_m, s0.cat.mesh.x_m)
+                and np.array_equal(s.elem_dofs, s0.elem_dofs)
+                and np.array_equal(s.cat.dropper_m, s0.cat.dropper_m)
+                and s.config.catenary.length_m == s0.config.catenary.length_m)
+        if not same:
+            raise ValueError(f"simulate_batch: lane {i} is not on lane 0's mesh, speed, time step, integrator "
+                             "and train; run it in another batch")
+
+
+def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = None) \
+        -> list[SimulationResult | ConvergenceError]:
+    """Integrate every system from its static start; one result (or error) per system, in order.
+
+    ``factors`` (optional) caches factorisations by :func:`catenary_key` across calls: a worker
+    that runs many batches on the same catenary factorises it once.
     """
-    for i in range(start):
-        y[i] = 0.0
-    _forward(U, y, start)
-    _scale(y, dinv)
-    _backward(U, y)
+    if not systems:
+        return []
+    _check_compatible(systems)
+    s0 = systems[0]
+    run = s0.config.run
+    it = Integrator.from_run(run.integrator, run.hht_alpha, run.time_step_s)
+    hht = it.alpha != 0.0
+    n_lanes = len(systems)
+    G, L = lane_layout(n_lanes)
+    B = G * L
+    lanes = list(systems) + [systems[0]] * (B - n_lanes)
+    cat0 = s0.cat
+    n, nd = cat0.n, len(cat0.dropper_m)
+    n_pan, n_p = s0.n_pantographs, s0.n_p
 
+    # catenary: factorise each distinct one once
+    factors = {} if factors is None else factors
+    keys = [catenary_key(s, it) for s in lanes]
+    for k, s in zip(keys, lanes, strict=True):
+        if k not in factors:
+            factors[k] = factorise(s, it)
+    shared = len(set(keys)) == 1
+    uniq = {k: s for k, s in zip(keys, lanes, strict=True)}
+    cols = _ell([m for s in uniq.values() for m in (s.cat.M, s.cat.C)])
+    if shared:
+        f0 = factors[keys[0]]
+        U, dinv, Zd, dlo, dhi = f0.U, f0.dinv, f0.Zd, f0.lo, f0.hi
+        Mv, Cv = _ell_values(cat0.M, cols), _ell_values(cat0.C, cols)
+        fcat = cat0.f.copy()
+        DZ = f0.DZ
+    else:
+        fl = [factors[k] for k in keys]
+        U = _lanes([f.U for f in fl], G, L)
+        dinv = _lanes([f.dinv for f in fl], G, L)
+        Zd = np.ascontiguousarray(np.moveaxis(_lanes([f.Zd for f in fl], G, L), 0, 1))   # (nd, G, n, L)
+        dlo = np.min([f.lo for f in fl], axis=0)
+        dhi = np.max([f.hi for f in fl], axis=0)
+        Mv = _lanes([_ell_values(s.cat.M, cols) for s in lanes], G, L)
+        Cv = _lanes([_ell_values(s.cat.C, cols) for s in lanes], G, L)
+        fcat = _lanes([s.cat.f for s in lanes], G, L)
+        DZ = np.ascontiguousarray(np.stack([f.DZ for f in fl], axis=-1))
+    cat = kn.Catenary(
+        U=U, dinv=dinv, cols=cols, Mv=Mv, Cv=Cv, f=fcat, Zd=Zd, dlo=dlo, dhi=dhi, DZ=DZ,
+        e0=np.ascontiguousarray(np.stack([s.cat.dropper_e0_m for s in lanes], axis=-1)),
+        kd=np.array([s.cat.dropper_k_N_m for s in lanes], dtype=float),
+        dm=cat0.dropper_m.astype(np.int64), dc=cat0.dropper_c.astype(np.int64),
+        sup=cat0.support_c.astype(np.int64),
+    )
 
-@njit(cache=True, fastmath=_FM, inline="never")
-def _band_matvec2(TM, TC, p, q, w1, out):
-    """out = M @ p + w1 * C @ q for symmetric M, C of half-bandwidth 5 stored by diagonals,
-    ``T[k, j] = A[j + k, j]``: each diagonal is one contiguous, vectorisable pass."""
-    n = p.shape[0]
-    for i in range(n):
-        out[i] = TM[0, i] * p[i] + w1 * TC[0, i] * q[i]
-    for k in range(1, 6):
-        for j in range(n - k):
-            out[j + k] += TM[k, j] * p[j] + w1 * TC[k, j] * q[j]
-        for j in range(n - k):
-            out[j] += TM[k, j] * p[j + k] + w1 * TC[k, j] * q[j + k]
+    # pantographs, per lane
+    Ap = [it.a0 * s.pan.M + it.w1 * (it.a1 * s.pan.C + s.pan.K) for s in lanes]
+    pan = kn.Pantographs(
+        Mp=np.ascontiguousarray(np.stack([s.pan.M for s in lanes], axis=-1)),
+        Cp=np.ascontiguousarray(np.stack([s.pan.C for s in lanes], axis=-1)),
+        Ainv=np.ascontiguousarray(np.stack([np.linalg.inv(a) for a in Ap], axis=-1)),
+        fp=np.ascontiguousarray(np.stack([s.pan.f for s in lanes], axis=-1)),
+        kc=np.array([s.contact_stiffness_N_m for s in lanes], dtype=float),
+    )
 
+    t = time_grid(s0)
+    x = np.ascontiguousarray(s0.positions_m(t))
+    n_t = x.shape[0]
+    geo = kn.Geometry(xn=cat0.mesh.x_m, elem_dofs=s0.elem_dofs.astype(np.int64), x=x)
 
-@njit(cache=True)
-def _contact_geometry(xn, elem_dofs, x):
-    """Indices (-1: none) and values of the wire part of g at x: -N on the element's 4 unknowns."""
-    idx = -np.ones(4, dtype=np.int64)
-    val = np.zeros(4)
-    nn = xn.shape[0]
-    if x < xn[0] or x > xn[nn - 1]:
-        return idx, val
-    e = np.searchsorted(xn, x, side="right") - 1
-    if e > nn - 2:
-        e = nn - 2
-    h = xn[e + 1] - xn[e]
-    xi = (x - xn[e]) / h
-    n = np.array([1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3),
-                  3 * xi**2 - 2 * xi**3, h * (-(xi**2) + xi**3)])
-    for k in range(4):
-        d = elem_dofs[e, k]
-        if d >= 0:
-            idx[k] = d
-            val[k] = -n[k]
-    return idx, val
-
-
-@njit(cache=True, fastmath=_FM)
-def _time_loop(U, dinv, TM, TC, f_cat, Mp, Cp, Ainv_p, f_p, Zd, DZ, dm, dc, e0, kd, kc,
-               xn, elem_dofs, x_all, support_c, a0, a1, a2, a3, c4, c5, dt, gamma, alpha,
-               u, v, a, r, force, head, sup_h, max_iter):
-    n_t = x_all.shape[0]
-    n_pan = x_all.shape[1]
-    n_cat = f_cat.shape[0]
-    n_p = Mp.shape[0]
-    nd = e0.shape[0]
-    w1 = 1.0 - alpha
-    p_vec = np.empty(u.shape[0])
-    q_vec = np.empty(u.shape[0])
-    b = np.empty(n_cat)
-    bp = np.empty(n_p)
-    u0 = np.empty(u.shape[0])
-    zc = np.zeros((n_pan, n_cat))
-    gidx = np.empty((n_pan, 4), dtype=np.int64)
-    gval = np.empty((n_pan, 4))
-    slack = np.zeros(nd, dtype=np.bool_)
-    contact = np.zeros(n_pan, dtype=np.bool_)
-    e_all = np.empty(nd)
-    delta = np.empty(n_pan)
-    du0 = np.empty(nd)
-    gu0 = np.empty(n_pan)
-    DZp = np.empty((nd, n_pan))      # d_i^T z_p
-    GZd = np.empty((n_pan, nd))      # g_q^T z_j
-    GZp = np.empty((n_pan, n_pan))   # g_q^T z_p
-    iterations = 0
-
-    # initial active set from the static state
-    for j in range(nd):
-        slack[j] = e0[j] + u[dm[j]] - u[dc[j]] < 0.0
-    for p in range(n_pan):
-        idx, val = _contact_geometry(xn, elem_dofs, x_all[0, p])
-        d = u[n_cat + p * n_p]
-        for k in range(4):
-            if idx[k] >= 0:
-                d += val[k] * u[idx[k]]
-        contact[p] = d > 0.0
-
-    for n in range(1, n_t):
-        # right-hand side and u0 = A^-1 b; contact columns z_p = A^-1 g_p (g moves with the head)
-        for i in range(u.shape[0]):
-            p_vec[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
-            q_vec[i] = a1 * u[i] + c4 * v[i] + c5 * a[i]
-        _band_matvec2(TM, TC, p_vec[:n_cat], q_vec[:n_cat], w1, b)
-        for i in range(n_cat):
-            u0[i] = b[i] + w1 * f_cat[i] - alpha * r[i]
-        _solve(U, dinv, u0[:n_cat], 0)
+    # static start of every lane and the initial state (v = a = 0, r = 0)
+    u_static = [static_state(s) for s in lanes]
+    ucat = _lanes([u[:n] for u in u_static], G, L)
+    upan = np.stack([u[n:].reshape(n_pan, n_p) for u in u_static], axis=-1)     # (n_pan, n_p, B)
+    big = (G, n, L) if hht else (1, 1, 1)
+    small = (n_pan, n_p, B) if hht else (1, 1, 1)
+    st = kn.State(
+        y=np.zeros((G, n, L)), p=it.a0 * ucat, q=it.a1 * ucat, s=np.zeros(big), acc=np.zeros(big),
+        res=np.zeros(big), pp=np.ascontiguousarray(it.a0 * upan), pq=np.ascontiguousarray(it.a1 * upan),
+        ps=np.zeros(small), pacc=np.zeros(small), pres=np.zeros(small), u0p=np.zeros((n_pan, n_p, B)),
+    )
+    slack = np.zeros((nd, B), dtype=bool)
+    contact = np.zeros((n_pan, B), dtype=bool)
+    force = np.zeros((n_t, n_pan, B))
+    head = np.zeros((n_t, n_pan, B))
+    sup = cat0.support_c
+    sup_h = np.zeros((n_t, len(sup), B))
+    for b, (s, u) in enumerate(zip(lanes, u_static, strict=True)):
+        slack[:, b] = s.cat.dropper_e0_m + u[s.cat.dropper_m] - u[s.cat.dropper_c] < 0.0
         for p in range(n_pan):
-            idx, val = _contact_geometry(xn, elem_dofs, x_all[n, p])
-            start = n_cat
-            for k in range(4):
-                gidx[p, k] = idx[k]
-                gval[p, k] = val[k]
-                if idx[k] >= 0:
-                    start = min(start, idx[k])
-            zp = zc[p]
-            if start < n_cat:
-                for i in range(start, n_cat):
-                    zp[i] = 0.0
-                for k in range(4):
-                    if idx[k] >= 0:
-                        zp[idx[k]] += val[k]
-                _solve(U, dinv, zp, start)
-            else:
-                zp[:] = 0.0
-        for p in range(n_pan):
-            o = n_cat + p * n_p
-            for i in range(n_p):
-                s = w1 * f_p[i] - alpha * r[o + i]
-                for j in range(n_p):
-                    s += Mp[i, j] * p_vec[o + j] + w1 * Cp[i, j] * q_vec[o + j]
-                bp[i] = s
-            for i in range(n_p):
-                s = 0.0
-                for j in range(n_p):
-                    s += Ainv_p[i, j] * bp[j]
-                u0[o + i] = s
+            idx, val = s.contact_vector(p, float(x[0, p]))
+            delta = float(val @ u[idx])
+            contact[p, b] = delta > 0.0
+            force[0, p, b] = s.contact_stiffness_N_m * max(delta, 0.0)
+            head[0, p, b] = u[s.head_index(p)]
+        sup_h[0, :, b] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
+    zc = np.zeros((n_pan, n)) if shared else np.zeros((n_pan, G, n, L))
+    cor = kn.Work(zc=zc, zlo=np.zeros(n_pan, dtype=np.int64), zhi=np.zeros(n_pan, dtype=np.int64),
+                  gidx=np.zeros((n_pan, 4), dtype=np.int64), gval=np.zeros((n_pan, 4)), slack=slack,
+                  contact=contact, cs=np.zeros((nd, B)), csl=np.zeros((nd, B)), sl=np.zeros(nd, dtype=np.int64),
+                  cpc=np.zeros((n_pan, B)))
+    rec = kn.Records(force=force, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64),
+                     fail=-np.ones(B, dtype=np.int64))
+    c = (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha)
 
-        for p in range(n_pan):
-            ho = n_cat + p * n_p
-            g = u0[ho]
-            for k in range(4):
-                if gidx[p, k] >= 0:
-                    g += gval[p, k] * u0[gidx[p, k]]
-            gu0[p] = g
-            for q in range(n_pan):
-                s = Ainv_p[0, 0] if q == p else 0.0
-                for k in range(4):
-                    if gidx[q, k] >= 0:
-                        s += gval[q, k] * zc[p, gidx[q, k]]
-                GZp[q, p] = s
-            for j in range(nd):
-                DZp[j, p] = zc[p, dm[j]] - zc[p, dc[j]]
-                s = 0.0
-                for k in range(4):
-                    if gidx[p, k] >= 0:
-                        s += gval[p, k] * Zd[j, gidx[p, k]]
-                GZd[p, j] = s
-        for j in range(nd):
-            du0[j] = e0[j] + u0[dm[j]] - u0[dc[j]]
+    t_loop = time.perf_counter()
+    kn.time_loop(LaneWidth(L), _ONE, hht, c, cat, pan, geo, st, cor, rec, MAX_ACTIVE_SET_ITERATIONS)
+    t_loop = time.perf_counter() - t_loop
 
-        # active set iteration
-        converged = False
-        sol = np.zeros(1)
-        S = np.zeros(1, dtype=np.int64)
-        P = np.zeros(1, dtype=np.int64)
-        for _it in range(max_iter):
-            iterations += 1
-            S = np.flatnonzero(slack)
-            P = np.flatnonzero(contact)
-            ns, npc = S.shape[0], P.shape[0]
-            m = ns + npc
-            sol = np.zeros(m)
-            if m > 0:
-                A_small = np.zeros((m, m))
-                rhs = np.zeros(m)
-                for ii in range(ns):
-                    i = S[ii]
-                    rhs[ii] = du0[i]
-                    A_small[ii, ii] += 1.0
-                    for jj in range(ns):
-                        A_small[ii, jj] -= w1 * kd * DZ[i, S[jj]]
-                    for pp in range(npc):
-                        A_small[ii, ns + pp] += w1 * kc * DZp[i, P[pp]]
-                for qq in range(npc):
-                    q = P[qq]
-                    rhs[ns + qq] = gu0[q]
-                    A_small[ns + qq, ns + qq] += 1.0
-                    for jj in range(ns):
-                        A_small[ns + qq, jj] -= w1 * kd * GZd[q, S[jj]]
-                    for pp in range(npc):
-                        A_small[ns + qq, ns + pp] += w1 * kc * GZp[q, P[pp]]
-                sol = np.linalg.solve(A_small, rhs)
-            for i in range(nd):
-                s = du0[i]
-                for jj in range(ns):
-                    s += w1 * kd * sol[jj] * DZ[i, S[jj]]
-                for pp in range(npc):
-                    s -= w1 * kc * sol[ns + pp] * DZp[i, P[pp]]
-                e_all[i] = s
-            for q in range(n_pan):
-                s = gu0[q]
-                for jj in range(ns):
-                    s += w1 * kd * sol[jj] * GZd[q, S[jj]]
-                for pp in range(npc):
-                    s -= w1 * kc * sol[ns + pp] * GZp[q, P[pp]]
-                delta[q] = s
-            same = True
-            for i in range(nd):
-                if (e_all[i] < 0.0) != slack[i]:
-                    same = False
-                slack[i] = e_all[i] < 0.0
-            for q in range(n_pan):
-                if (delta[q] > 0.0) != contact[q]:
-                    same = False
-                contact[q] = delta[q] > 0.0
-            if same:
-                converged = True
-                break
-        if not converged:
-            return n, iterations
-
-        # u1 = u0 + corrections; Newmark update
-        ns = S.shape[0]
-        for jj in range(ns):
-            c = w1 * kd * sol[jj]
-            zrow = Zd[S[jj]]
-            for i in range(n_cat):
-                u0[i] += c * zrow[i]
-        for pp in range(P.shape[0]):
-            p = P[pp]
-            c = w1 * kc * sol[ns + pp]
-            for i in range(n_cat):
-                u0[i] -= c * zc[p, i]
-            o = n_cat + p * n_p
-            for i in range(n_p):
-                u0[o + i] -= c * Ainv_p[i, 0]
-        for i in range(u.shape[0]):
-            a_new = a0 * (u0[i] - u[i]) - a2 * v[i] - a3 * a[i]
-            v[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a_new)
-            a[i] = a_new
-            u[i] = u0[i]
-        if alpha != 0.0:
-            # equilibrium M a1 + (1 - alpha) r1 + alpha r0 = 0 gives r1 without K u1
-            _band_matvec2(TM, TM, a[:n_cat], a[:n_cat], 0.0, b)
-            for i in range(n_cat):
-                r[i] = -(b[i] + alpha * r[i]) / w1
-            for p in range(n_pan):
-                o = n_cat + p * n_p
-                for i in range(n_p):
-                    s = 0.0
-                    for j in range(n_p):
-                        s += Mp[i, j] * a[o + j]
-                    r[o + i] = -(s + alpha * r[o + i]) / w1
-        for p in range(n_pan):
-            force[n, p] = kc * delta[p] if delta[p] > 0.0 else 0.0
-            head[n, p] = u[n_cat + p * n_p]
-        for s_ in range(support_c.shape[0]):
-            sup_h[n, s_] = u[support_c[s_]] if support_c[s_] >= 0 else 0.0
-    return n_t, iterations
+    out: list[SimulationResult | ConvergenceError] = []
+    support_x = cat0.mesh.x_m[cat0.mesh.support_nodes]
+    for b, s in enumerate(systems):
+        if rec.fail[b] >= 0:
+            k = int(rec.fail[b])
+            out.append(ConvergenceError(f"fast solver: the active set did not settle (or the run diverged) at "
+                                        f"t = {t[k]:.4f} s, x = {x[k, 0]:.2f} m"))
+            continue
+        out.append(SimulationResult(
+            speed_m_s=s.speed_m_s, t_s=t, position_m=x, contact_force_N=np.ascontiguousarray(force[:, :, b]),
+            head_displacement_m=np.ascontiguousarray(head[:, :, b]),
+            support_height_m=np.ascontiguousarray(sup_h[:, :, b]), support_x_m=support_x,
+            active_set_iterations=int(rec.iters[b]), solver="fast", loop_time_s=t_loop / n_lanes,
+        ))
+    return out
 
 
 def simulate_fast(system: System) -> SimulationResult:
-    """Integrate the system in time from its static start; same result as the reference solver."""
-    run = system.config.run
-    it = Integrator.from_run(run.integrator, run.hht_alpha, run.time_step_s)
-    cat, pan = system.cat, system.pan
-    bw = 5  # node-by-node ordering of [w_c, theta_c, w_m, theta_m]; the kernels are written for it
-    if max(_bandwidth(cat.M), _bandwidth(cat.K), _bandwidth(cat.C)) > bw:
-        raise AssertionError("catenary matrices must have half-bandwidth 5")
-    A_cat = (it.a0 * cat.M + it.w1 * (it.a1 * cat.C + cat.K)).tocsr()
-    ab = np.zeros((bw + 1, cat.n))
-    for k in range(bw + 1):
-        ab[k, : cat.n - k] = A_cat.diagonal(-k)
-    Lab = sla.cholesky_banded(ab, lower=True)            # Lab[k, j] = L[j + k, j]
-    diag = Lab[0].copy()
-    U = np.zeros((cat.n + bw, bw + 1))                   # unit lower factor by rows, zero-padded
-    for k in range(1, bw + 1):
-        U[k: cat.n, k] = Lab[k, : cat.n - k] / diag[: cat.n - k]
-    dinv = 1.0 / diag**2
-    TM = _diagonals(cat.M, bw)
-    TC = _diagonals(cat.C, bw)
-    A_p = it.a0 * pan.M + it.w1 * (it.a1 * pan.C + pan.K)
-    Ainv_p = np.linalg.inv(A_p)
-
-    nd = len(cat.dropper_m)
-    Drhs = np.zeros((cat.n, nd))
-    Drhs[cat.dropper_m, np.arange(nd)] = 1.0
-    Drhs[cat.dropper_c, np.arange(nd)] = -1.0
-    Zd = np.ascontiguousarray(sla.cho_solve_banded((Lab, True), Drhs).T)   # (nd, n_cat)
-    DZ = Zd[:, cat.dropper_m].T - Zd[:, cat.dropper_c].T                  # DZ[i, j] = d_i^T z_j
-
-    t = time_grid(system)
-    x = system.positions_m(t)
-    n_t, n_pan = x.shape
-    u = static_state(system)
-    v = np.zeros_like(u)
-    a = np.zeros_like(u)
-    r = np.zeros_like(u)      # static equilibrium: the residual is zero
-    force = np.zeros((n_t, n_pan))
-    head = np.zeros((n_t, n_pan))
-    sup = cat.support_c
-    sup_h = np.zeros((n_t, len(sup)))
-    kc = system.contact_stiffness_N_m
-    for p in range(n_pan):
-        idx, val = system.contact_vector(p, float(x[0, p]))
-        delta = float(val @ u[idx])
-        force[0, p] = kc * max(delta, 0.0)
-        head[0, p] = u[system.head_index(p)]
-    sup_h[0] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
-
-    t_loop = time.perf_counter()
-    done, iterations = _time_loop(
-        U, dinv, TM, TC, cat.f, pan.M, pan.C, Ainv_p, pan.f, Zd, DZ,
-        cat.dropper_m, cat.dropper_c, cat.dropper_e0_m, cat.dropper_k_N_m, kc,
-        cat.mesh.x_m, system.elem_dofs, x, sup.astype(np.int64),
-        it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha,
-        u, v, a, r, force, head, sup_h, MAX_ACTIVE_SET_ITERATIONS,
-    )
-    t_loop = time.perf_counter() - t_loop
-    if done < n_t:
-        raise ConvergenceError(f"fast solver: active set did not settle at t = {t[done]:.4f} s")
-    return SimulationResult(
-        speed_m_s=system.speed_m_s, t_s=t, position_m=x, contact_force_N=force, head_displacement_m=head,
-        support_height_m=sup_h, support_x_m=cat.mesh.x_m[cat.mesh.support_nodes],
-        active_set_iterations=int(iterations), solver="fast", loop_time_s=t_loop,
-    )
+    """One run: the batch of one."""
+    res = simulate_batch([system])[0]
+    if isinstance(res, ConvergenceError):
+        raise res
+    return res

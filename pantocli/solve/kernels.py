@@ -1,0 +1,819 @@
+r"""Compiled stages of the fast solver: B design points advance in lockstep, lane by lane.
+
+Equations (see :mod:`pantocli.solve.common`)
+--------------------------------------------
+Per step, with the constant ``A = a0 M + (1 - alpha)(a1 C + K)`` (every dropper taut, no contact),
+the new state ``u1`` solves ``A u1 + w1 f_nl(u1) = b`` (``w1 = 1 - alpha``) with
+
+    f_nl(u) = - kd sum_{j in S} e_j d_j  +  kc sum_{p in P} delta_p g_p
+    e_j = e0_j + d_j^T u    (dropper extension; S: slack droppers, e_j < 0)
+    delta_p = g_p^T u       (penetration of head p; P: heads in contact, delta_p > 0)
+
+``d_j`` picks messenger minus contact height at dropper j; ``g_p = e_head(p) - N(x_p)`` picks the
+head height minus the Hermite interpolation of the wire height under it. With ``u0 = A^-1 b``,
+``z_j = A^-1 d_j`` (precomputed) and ``z_p = A^-1 g_p`` (one solve per step: g moves)::
+
+    u1 = u0 + w1 kd sum_S e_j z_j - w1 kc sum_P delta_p z_p
+
+Taking ``d_i^T`` and ``g_q^T`` of this gives the small active-set system, size |S| + |P|::
+
+    [ I - w1 kd DZ_SS      w1 kc GZ_PS^T   ] [ e_S     ]   [ e0_S + d_S^T u0 ]
+    [ -w1 kd GZ_PS         I + w1 kc GG_PP ] [ delta_P ] = [ g_P^T u0         ]
+
+    DZ_ij = d_i^T z_j,   GZ_qj = g_q^T z_j = d_j^T z_q (A is symmetric),   GG_qp = g_q^T z_p
+
+The signs: a slack dropper *removes* its taut force (-kd e d, and e < 0), contact *adds* a
+force pushing head and wire apart. The set is iterated until it repeats (1.03 passes a step on
+average); each lane iterates on its own, so a lane that needs more passes changes nothing in
+another. ``GZ`` and ``GG`` need the wire part of g only at 4 unknowns; the head part contributes
+``(A_p^-1)_00`` on the diagonal of GG.
+
+Time integration in (p, q) form
+-------------------------------
+The right-hand side needs only ``p = a0 u + a2 v + a3 a`` and ``q = a1 u + c4 v + c5 a``::
+
+    b = M p + w1 C q + w1 f - alpha r
+
+so these are the state. From the new displacement u1::
+
+    a1_ = a0 u1 - p                       (Newmark's acceleration update)
+    v1  = a1 u1 - q                       (average acceleration: beta = 1/4, gamma = 1/2)
+    v1  = s + dt gamma a1_,  s <- v1 + dt (1 - gamma) a1_     (HHT: s = v + dt (1 - gamma) a)
+    p  <- a0 u1 + a2 v1 + a3 a1_,  q <- a1 u1 + c4 v1 + c5 a1_
+    r  <- -(M a1_ + alpha r) / w1         (HHT only: from the weighted equilibrium)
+
+Stages of a step
+----------------
+1. :func:`backward` -- ``u0 = L^-T D^-1 y`` (y: the forward-swept right-hand side).
+2. :func:`contact_columns` -- ``z_p = A^-1 g_p`` for every pantograph at its new position.
+3. :func:`active_sets` -- per lane: the small system above, the correction coefficients
+   ``w1 kd e_j`` and ``w1 kc delta_p``, the recorded channels.
+4. :func:`update_rhs_forward` -- one pass over the rows: apply the corrections, update the state
+   at row i + 5, form the next right-hand side at row i (it needs rows i - 5 .. i + 5) and sweep
+   it forward (``y = L^-1 b``) in place. Fusing the three keeps the pass to one read and one
+   write of each lane array: with 8 lanes these arrays no longer fit in the core's cache, and the
+   separate passes were bound by memory bandwidth.
+
+Lanes: every lane array has shape (G, rows, L): G groups of L lanes (L = 1, 4 or 8, one
+``Lanes(L)`` vector, :mod:`pantocli.solve.simd`); a row of a group is contiguous. Catenary data
+is either shared by all lanes (arrays without the G and L axes: one factorisation, broadcast) or
+per lane (with them: every lane its own factor); :func:`at` picks the right access when the
+kernel is compiled, so one source serves both.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+from numba.extending import overload
+
+from pantocli.model.contact import contact_geometry
+from pantocli.solve.simd import absmax, load, splat, store, zeros
+
+_FM = {"contract"}      # fused multiply-add only; no reassociation
+
+# grouped arrays the stages take (numba compiles one version per combination of shapes):
+# catenary: U (n+5, 6) / (G, n+5, 6, L) unit factor by rows; dinv (n,) / (G, n, L); cols (n, K)
+#   ELL pattern of M and C; Mv, Cv (n, K) / (G, n, K, L); f (n,) / (G, n, L) constant load;
+#   Zd (nd, n) / (nd, G, n, L) dropper columns A^-1 d_j, zero outside rows [dlo, dhi); DZ (nd, nd) / (nd, nd, B); e0 (nd, B);
+#   kd (B,); dm, dc (nd,) messenger / contact unknown of each dropper; sup (n_sup,) contact
+#   unknown at each support (-1: anchor).
+Catenary = namedtuple("Catenary", "U dinv cols Mv Cv f Zd dlo dhi DZ e0 kd dm dc sup")
+# pantographs, per lane: Mp, Cp, Ainv (n_p, n_p, B); fp (n_p, B); kc (B,)
+Pantographs = namedtuple("Pantographs", "Mp Cp Ainv fp kc")
+# xn (n_nodes,) node positions; elem_dofs (n_el, 4); x (n_t, n_pan) head positions per step
+Geometry = namedtuple("Geometry", "xn elem_dofs x")
+# y (G, n, L) solve buffer; p, q (G, n, L) state; s, acc, res HHT state (or (1, 1, 1) unused);
+# pp, pq, ps, pacc, pres (n_pan, n_p, B) the pantographs' state; u0p (n_pan, n_p, B)
+State = namedtuple("State", "y p q s acc res pp pq ps pacc pres u0p")
+# zc (n_pan, n) / (n_pan, G, n, L) contact columns, zero outside rows [zlo, zhi); gidx, gval (n_pan, 4) contact geometry;
+# slack (nd, B), contact (n_pan, B) active sets; cs (nd, B) dropper coefficients; csl (nd, B)
+# and sl (nd,) the same for the droppers slack in some lane; cpc (n_pan, B) contact coefficients
+Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc")
+# force, head (n_t, n_pan, B); sup (n_t, n_sup, B); iters (B,) active-set passes; fail (B,) the
+# step a lane failed at (-1: none)
+Records = namedtuple("Records", "force head sup iters fail")
+BAND = 5                # half-bandwidth of the catenary matrices (node-by-node [w_c, t_c, w_m, t_m])
+
+
+# ------------------------------------------------------------------------------------------------
+# shared or per-lane access
+
+
+def at(w, a, g, i, k):
+    """Lanes of ``a`` at (row i, column k) for group g: a broadcast of ``a[i, k]`` when ``a`` is
+    shared (2-D), the L values ``a[g, i, k, :]`` when it is per lane (4-D)."""
+    raise NotImplementedError  # compiled only
+
+
+@overload(at)
+def _at(w, a, g, i, k):
+    if a.ndim == 2:
+        return lambda w, a, g, i, k: splat(w, a[i, k])
+    if a.ndim == 4:
+        def impl(w, a, g, i, k):
+            return load(w, a, ((g * a.shape[1] + i) * a.shape[2] + k) * a.shape[3])
+        return impl
+    return None
+
+
+def at1(w, a, g, i):
+    """Lanes of a per-row array: ``a[i]`` broadcast (1-D, shared) or ``a[g, i, :]`` (3-D)."""
+    raise NotImplementedError
+
+
+@overload(at1)
+def _at1(w, a, g, i):
+    if a.ndim == 1:
+        return lambda w, a, g, i: splat(w, a[i])
+    if a.ndim == 3:
+        return lambda w, a, g, i: load(w, a, (g * a.shape[1] + i) * a.shape[2])
+    return None
+
+
+def scalar(a, i, j, b, L):
+    """``a[i, j]`` of lane b: shared (2-D) or per lane (4-D, ``a[i, b // L, j, b % L]``)."""
+    raise NotImplementedError
+
+
+@overload(scalar)
+def _scalar(a, i, j, b, L):
+    if a.ndim == 2:
+        return lambda a, i, j, b, L: a[i, j]
+    if a.ndim == 4:
+        return lambda a, i, j, b, L: a[i, b // L, j, b % L]
+    return None
+
+
+def row_of(a, i, b, L):
+    """Flat offset of row ``a[i]`` in lane b's storage, and the element stride: shared (2-D) rows
+    are contiguous (stride 1); per-lane (4-D) rows step by L."""
+    raise NotImplementedError
+
+
+@overload(row_of)
+def _row_of(a, i, b, L):
+    if a.ndim == 2:
+        return lambda a, i, b, L: (i * a.shape[1], 1)
+    if a.ndim == 4:
+        def impl(a, i, b, L):
+            return (((i * a.shape[1] + b // L) * a.shape[2]) * L + b % L, L)
+        return impl
+    return None
+
+
+# ------------------------------------------------------------------------------------------------
+# band sweeps
+
+
+@njit(cache=True, fastmath=_FM, inline="never")
+def forward(w, U, y, g, start):
+    """Forward sweep ``y <- L^-1 y`` of group g from row ``start`` (rows before it are zero).
+
+    L is unit lower triangular with half-bandwidth 5 stored by rows, ``U[i, k] = L[i, i - k]``,
+    shape (n + 5, 6) shared or (G, n + 5, 6, L) per lane; y has shape (G, n, L). The last five
+    rows ride in registers and the nearest is applied last, so one multiply-add sits on the chain
+    of dependent rows; the loop is unrolled by five so that the carried rows rotate by renaming.
+    """
+    n, L = y.shape[1], y.shape[2]
+    o = g * n * L
+    for i in range(start):
+        store(y, o + i * L, zeros(w))
+    c5 = zeros(w)
+    c4 = zeros(w)
+    c3 = zeros(w)
+    c2 = zeros(w)
+    c1 = zeros(w)
+    i = start
+    while i + 5 <= n:
+        c5 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c5 - at(w, U, g, i, 4) * c4 \
+            - at(w, U, g, i, 3) * c3 - at(w, U, g, i, 2) * c2 - at(w, U, g, i, 1) * c1
+        store(y, o + i * L, c5)
+        i += 1
+        c4 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c4 - at(w, U, g, i, 4) * c3 \
+            - at(w, U, g, i, 3) * c2 - at(w, U, g, i, 2) * c1 - at(w, U, g, i, 1) * c5
+        store(y, o + i * L, c4)
+        i += 1
+        c3 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c3 - at(w, U, g, i, 4) * c2 \
+            - at(w, U, g, i, 3) * c1 - at(w, U, g, i, 2) * c5 - at(w, U, g, i, 1) * c4
+        store(y, o + i * L, c3)
+        i += 1
+        c2 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c2 - at(w, U, g, i, 4) * c1 \
+            - at(w, U, g, i, 3) * c5 - at(w, U, g, i, 2) * c4 - at(w, U, g, i, 1) * c3
+        store(y, o + i * L, c2)
+        i += 1
+        c1 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c1 - at(w, U, g, i, 4) * c5 \
+            - at(w, U, g, i, 3) * c4 - at(w, U, g, i, 2) * c3 - at(w, U, g, i, 1) * c2
+        store(y, o + i * L, c1)
+        i += 1
+    # the last rows (fewer than five) in the plain rotating form
+    a1 = y_row(w, y, o, i - 1, L, start)
+    a2 = y_row(w, y, o, i - 2, L, start)
+    a3 = y_row(w, y, o, i - 3, L, start)
+    a4 = y_row(w, y, o, i - 4, L, start)
+    a5 = y_row(w, y, o, i - 5, L, start)
+    while i < n:
+        t = load(w, y, o + i * L) - at(w, U, g, i, 5) * a5 - at(w, U, g, i, 4) * a4 \
+            - at(w, U, g, i, 3) * a3 - at(w, U, g, i, 2) * a2 - at(w, U, g, i, 1) * a1
+        store(y, o + i * L, t)
+        a5, a4, a3, a2, a1 = a4, a3, a2, a1, t
+        i += 1
+
+
+@njit(cache=True, inline="always")
+def y_row(w, y, o, i, L, start):
+    """Row i of group storage, zero before ``start``."""
+    if i < start:
+        return zeros(w)
+    return load(w, y, o + i * L)
+
+
+@njit(cache=True, fastmath=_FM, inline="never")
+def backward(w, U, dinv, y, g):
+    """Backward sweep with the diagonal scaling, ``y <- L^-T D^-1 y``, of group g in place.
+
+    ``dinv = 1 / diag(D)``: shape (n,) shared or (G, n, L) per lane. The carried rows are the
+    five below; the loop is unrolled by five as in :func:`forward`.
+    """
+    n, L = y.shape[1], y.shape[2]
+    o = g * n * L
+    c5 = zeros(w)
+    c4 = zeros(w)
+    c3 = zeros(w)
+    c2 = zeros(w)
+    c1 = zeros(w)
+    i = n - 1
+    while i >= 4:
+        c5 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c5 \
+            - at(w, U, g, i + 4, 4) * c4 - at(w, U, g, i + 3, 3) * c3 - at(w, U, g, i + 2, 2) * c2 \
+            - at(w, U, g, i + 1, 1) * c1
+        store(y, o + i * L, c5)
+        i -= 1
+        c4 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c4 \
+            - at(w, U, g, i + 4, 4) * c3 - at(w, U, g, i + 3, 3) * c2 - at(w, U, g, i + 2, 2) * c1 \
+            - at(w, U, g, i + 1, 1) * c5
+        store(y, o + i * L, c4)
+        i -= 1
+        c3 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c3 \
+            - at(w, U, g, i + 4, 4) * c2 - at(w, U, g, i + 3, 3) * c1 - at(w, U, g, i + 2, 2) * c5 \
+            - at(w, U, g, i + 1, 1) * c4
+        store(y, o + i * L, c3)
+        i -= 1
+        c2 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c2 \
+            - at(w, U, g, i + 4, 4) * c1 - at(w, U, g, i + 3, 3) * c5 - at(w, U, g, i + 2, 2) * c4 \
+            - at(w, U, g, i + 1, 1) * c3
+        store(y, o + i * L, c2)
+        i -= 1
+        c1 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c1 \
+            - at(w, U, g, i + 4, 4) * c5 - at(w, U, g, i + 3, 3) * c4 - at(w, U, g, i + 2, 2) * c3 \
+            - at(w, U, g, i + 1, 1) * c2
+        store(y, o + i * L, c1)
+        i -= 1
+    a1 = y_row_back(w, y, o, i + 1, L, n)
+    a2 = y_row_back(w, y, o, i + 2, L, n)
+    a3 = y_row_back(w, y, o, i + 3, L, n)
+    a4 = y_row_back(w, y, o, i + 4, L, n)
+    a5 = y_row_back(w, y, o, i + 5, L, n)
+    while i >= 0:
+        t = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * a5 \
+            - at(w, U, g, i + 4, 4) * a4 - at(w, U, g, i + 3, 3) * a3 - at(w, U, g, i + 2, 2) * a2 \
+            - at(w, U, g, i + 1, 1) * a1
+        store(y, o + i * L, t)
+        a5, a4, a3, a2, a1 = a4, a3, a2, a1, t
+        i -= 1
+
+
+@njit(cache=True, inline="always")
+def y_row_back(w, y, o, i, L, n):
+    if i >= n:
+        return zeros(w)
+    return load(w, y, o + i * L)
+
+
+def at_z(w, z, s, g, i):
+    """Lanes of column vector s (a dropper's or a head's ``A^-1 d``) at row i: ``z[s, i]``
+    broadcast when shared (2-D), ``z[s, g, i, :]`` when per lane (4-D)."""
+    raise NotImplementedError
+
+
+@overload(at_z)
+def _at_z(w, z, s, g, i):
+    if z.ndim == 2:
+        return lambda w, z, s, g, i: splat(w, z[s, i])
+    if z.ndim == 4:
+        return lambda w, z, s, g, i: load(w, z, ((s * z.shape[1] + g) * z.shape[2] + i) * z.shape[3])
+    return None
+
+
+def z_at(z, s, i, b, L):
+    """``z[s, i]`` of lane b (shared 2-D, or per lane 4-D ``z[s, b // L, i, b % L]``)."""
+    raise NotImplementedError
+
+
+@overload(z_at)
+def _z_at(z, s, i, b, L):
+    if z.ndim == 2:
+        return lambda z, s, i, b, L: z[s, i]
+    if z.ndim == 4:
+        return lambda z, s, i, b, L: z[s, b // L, i, b % L]
+    return None
+
+
+def lane_of(a, j, k, b):
+    """``a[j, k]`` of lane b for small per-catenary tables: shared (2-D) or per lane (3-D)."""
+    raise NotImplementedError
+
+
+@overload(lane_of)
+def _lane_of(a, j, k, b):
+    if a.ndim == 2:
+        return lambda a, j, k, b: a[j, k]
+    if a.ndim == 3:
+        return lambda a, j, k, b: a[j, k, b]
+    return None
+
+
+# ------------------------------------------------------------------------------------------------
+# the fused pass: corrections, state update, right-hand side, forward sweep
+
+
+@njit(cache=True, fastmath=_FM, inline="never")
+def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl):
+    """One pass over the rows of group g (see the module docstring, stage 4).
+
+    Reads the uncorrected solution ``u0`` from ``st.y``; applies the corrections
+    ``sum_s csl[s] z_s - sum_p cpc[p] z_p``; updates the state (p, q; and s, acc, res for HHT)
+    five rows ahead of the right-hand side, which needs rows i - 5 .. i + 5; writes the
+    forward-swept right-hand side of the next step back into ``st.y``. With ``do_update`` False
+    (the first step) the state is taken as it is.
+    """
+    a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
+    w1 = 1.0 - alpha
+    y, p, q = st.y, st.p, st.q
+    n, L = y.shape[1], y.shape[2]
+    B = y.shape[0] * L
+    o = g * n * L
+    cols, Mv, Cv, U = cat.cols, cat.Mv, cat.Cv, cat.U
+    K = cols.shape[1]
+    npan = cor.cpc.shape[0]
+    f1 = zeros(w)
+    f2 = zeros(w)
+    f3 = zeros(w)
+    f4 = zeros(w)
+    f5 = zeros(w)
+    for j in range(n + BAND):
+        if j < n and do_update:
+            oj = o + j * L
+            u1 = load(w, y, oj)
+            for k in range(nsl):
+                s_ = cor.sl[k]
+                if cat.dlo[s_] <= j < cat.dhi[s_]:
+                    u1 = u1 + load(w, cor.csl, k * B + g * L) * at_z(w, cat.Zd, s_, g, j)
+            for k in range(npan):
+                if cor.zlo[k] <= j < cor.zhi[k]:
+                    u1 = u1 - load(w, cor.cpc, k * B + g * L) * at_z(w, cor.zc, k, g, j)
+            acc = a0 * u1 - load(w, p, oj)
+            if hht:
+                v1 = load(w, st.s, oj) + (dt * gamma) * acc
+                store(st.s, oj, v1 + (dt * (1.0 - gamma)) * acc)
+                store(st.acc, oj, acc)
+            else:
+                v1 = a1 * u1 - load(w, q, oj)
+            store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
+            store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
+        r = j - BAND
+        if r >= 0:
+            orr = o + r * L
+            b = zeros(w)
+            for k in range(K):
+                col = cols[r, k]
+                b = b + at(w, Mv, g, r, k) * load(w, p, o + col * L) \
+                    + w1 * at(w, Cv, g, r, k) * load(w, q, o + col * L)
+            b = b + w1 * at1(w, cat.f, g, r)
+            if hht:
+                ma = zeros(w)
+                for k in range(K):
+                    ma = ma + at(w, Mv, g, r, k) * load(w, st.acc, o + cols[r, k] * L)
+                res = -(ma + alpha * load(w, st.res, orr)) * (1.0 / w1)
+                store(st.res, orr, res)
+                b = b - alpha * res
+            t = b - at(w, U, g, r, 5) * f5 - at(w, U, g, r, 4) * f4 - at(w, U, g, r, 3) * f3 \
+                - at(w, U, g, r, 2) * f2
+            t = t - at(w, U, g, r, 1) * f1
+            store(y, orr, t)
+            f5 = f4
+            f4 = f3
+            f3 = f2
+            f2 = f1
+            f1 = t
+
+
+@njit(cache=True, fastmath=_FM)
+def pantograph_update_rhs(do_update, hht, c, pan, st, cpc):
+    """The pantographs' part of stage 4, per lane (a few unknowns): corrections
+    ``-cpc[p] (A_p^-1)[:, 0]``, the state update and ``u0_p = A_p^-1 b_p`` of the next step."""
+    a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
+    w1 = 1.0 - alpha
+    npan, n_p, B = st.pp.shape
+    bp = np.empty(n_p)
+    for b in range(B):
+        for pi in range(npan):
+            if do_update:
+                cc = cpc[pi, b]
+                for i in range(n_p):
+                    u1 = st.u0p[pi, i, b] - cc * pan.Ainv[i, 0, b]
+                    acc = a0 * u1 - st.pp[pi, i, b]
+                    if hht:
+                        v1 = st.ps[pi, i, b] + dt * gamma * acc
+                        st.ps[pi, i, b] = v1 + dt * (1.0 - gamma) * acc
+                        st.pacc[pi, i, b] = acc
+                    else:
+                        v1 = a1 * u1 - st.pq[pi, i, b]
+                    st.pp[pi, i, b] = a0 * u1 + a2 * v1 + a3 * acc
+                    st.pq[pi, i, b] = a1 * u1 + c4 * v1 + c5 * acc
+            for i in range(n_p):
+                s = w1 * pan.fp[i, b]
+                for j in range(n_p):
+                    s += pan.Mp[i, j, b] * st.pp[pi, j, b] + w1 * pan.Cp[i, j, b] * st.pq[pi, j, b]
+                if hht:
+                    ma = 0.0
+                    for j in range(n_p):
+                        ma += pan.Mp[i, j, b] * st.pacc[pi, j, b]
+                    res = -(ma + alpha * st.pres[pi, i, b]) / w1
+                    st.pres[pi, i, b] = res
+                    s -= alpha * res
+                bp[i] = s
+            for i in range(n_p):
+                s = 0.0
+                for j in range(n_p):
+                    s += pan.Ainv[i, j, b] * bp[j]
+                st.u0p[pi, i, b] = s
+
+
+# ------------------------------------------------------------------------------------------------
+# contact columns and the active sets
+
+
+@njit(cache=True, fastmath=_FM)
+def contact_columns(w, w_one, cat, geo, step, cor):
+    """Stage 2: the contact geometry of every head at this step and ``z_p = A^-1 g_p`` (the wire
+    part; one single-lane solve when the factor is shared, one per lane group otherwise)."""
+    npan = geo.x.shape[1]
+    zc = cor.zc
+    for pi in range(npan):
+        idx, val = contact_geometry(geo.xn, geo.elem_dofs, geo.x[step, pi])
+        start = -1
+        for k in range(4):
+            cor.gidx[pi, k] = idx[k]
+            cor.gval[pi, k] = val[k]
+            if idx[k] >= 0 and (start < 0 or idx[k] < start):
+                start = idx[k]
+        zp = zc[pi]
+        end = -1
+        for k in range(4):
+            end = max(end, idx[k])
+        _clear(zp, cor.zlo[pi], cor.zhi[pi])
+        if start >= 0:
+            _fill_contact_column(zp, idx, val)
+            cor.zlo[pi], cor.zhi[pi] = _contact_solve(w, w_one, cat.U, cat.dinv, zp, start, end)
+        else:
+            cor.zlo[pi], cor.zhi[pi] = 0, 0
+
+
+def _contact_solve(w, w_one, U, dinv, zp, start, end):
+    """``zp <- A^-1 zp`` for a contact vector (nonzero in rows start..end) on its support only;
+    returns the rows [lo, hi) outside which the result is zero. One scalar solve when the factor
+    is shared (zp is 1-D), one per lane group with the lanes' own factors (zp is (G, n, L))."""
+    raise NotImplementedError
+
+
+@overload(_contact_solve)
+def _contact_solve_impl(w, w_one, U, dinv, zp, start, end):
+    if zp.ndim == 1:
+        def impl(w, w_one, U, dinv, zp, start, end):
+            return solve_local(w_one, U, dinv, zp.reshape((1, zp.shape[0], 1)), 0, start, end)
+        return impl
+    if zp.ndim == 3:
+        def impl(w, w_one, U, dinv, zp, start, end):
+            lo, hi = zp.shape[1], 0
+            for g in range(zp.shape[0]):
+                a, b = solve_local(w, U, dinv, zp, g, start, end)
+                lo, hi = min(lo, a), max(hi, b)
+            return lo, hi
+        return impl
+    return None
+
+
+# Below this fraction of its peak, a column of A^-1 is dropped: A = a0 M + ... is dominated by
+# the mass term, so A^-1 g decays exponentially away from the head (some 40 orders of magnitude
+# over 20 m at dt = 1 ms on the seed line) and the tail is far below round-off of the state it
+# corrects. Without the cut the tail also runs through subnormal numbers, which cost some 100
+# cycles an operation (measured: the contact solve took 70 us instead of 26).
+TAIL = 1e-30
+
+
+@njit(cache=True, fastmath=_FM, inline="never")
+def solve_local(w, U, dinv, y, g, start, end):
+    """``y <- A^-1 y`` for a right-hand side that is zero outside rows start..end, swept only
+    while the result is above ``TAIL`` times its peak (five quiet rows end a sweep: the chain
+    carries five). Returns [lo, hi): rows outside hold zeros (the right-hand side's)."""
+    n, L = y.shape[1], y.shape[2]
+    o = g * n * L
+    c5 = zeros(w)
+    c4 = zeros(w)
+    c3 = zeros(w)
+    c2 = zeros(w)
+    c1 = zeros(w)
+    peak = 0.0
+    quiet = 0
+    i = start
+    while i < n and quiet < 5:
+        t = load(w, y, o + i * L) - at(w, U, g, i, 5) * c5 - at(w, U, g, i, 4) * c4 \
+            - at(w, U, g, i, 3) * c3 - at(w, U, g, i, 2) * c2
+        t = t - at(w, U, g, i, 1) * c1
+        store(y, o + i * L, t)
+        m = absmax(t)
+        peak = max(peak, m)
+        quiet = quiet + 1 if (i > end and m <= TAIL * peak) else 0
+        c5, c4, c3, c2, c1 = c4, c3, c2, c1, t
+        i += 1
+    hi = i
+    c5 = zeros(w)
+    c4 = zeros(w)
+    c3 = zeros(w)
+    c2 = zeros(w)
+    c1 = zeros(w)
+    peak = 0.0
+    quiet = 0
+    i = hi - 1
+    while i >= 0 and quiet < 5:
+        t = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c5 \
+            - at(w, U, g, i + 4, 4) * c4 - at(w, U, g, i + 3, 3) * c3 - at(w, U, g, i + 2, 2) * c2
+        t = t - at(w, U, g, i + 1, 1) * c1
+        store(y, o + i * L, t)
+        m = absmax(t)
+        peak = max(peak, m)
+        quiet = quiet + 1 if (i < start and m <= TAIL * peak) else 0
+        c5, c4, c3, c2, c1 = c4, c3, c2, c1, t
+        i -= 1
+    return i + 1, hi
+
+
+def _fill_contact_column(zp, idx, val):
+    raise NotImplementedError
+
+
+@overload(_fill_contact_column)
+def _fill_impl(zp, idx, val):
+    if zp.ndim == 1:
+        def impl(zp, idx, val):
+            for k in range(4):
+                if idx[k] >= 0:
+                    zp[idx[k]] += val[k]
+        return impl
+    if zp.ndim == 3:
+        def impl(zp, idx, val):
+            for k in range(4):
+                if idx[k] >= 0:
+                    zp[:, idx[k], :] += val[k]
+        return impl
+    return None
+
+
+def _clear(zp, lo, hi):
+    """Zero rows [lo, hi) of a contact column (its previous support)."""
+    raise NotImplementedError
+
+
+@overload(_clear)
+def _clear_impl(zp, lo, hi):
+    if zp.ndim == 1:
+        def impl(zp, lo, hi):
+            zp[lo:hi] = 0.0
+        return impl
+    if zp.ndim == 3:
+        def impl(zp, lo, hi):
+            zp[:, lo:hi, :] = 0.0
+        return impl
+    return None
+
+
+@njit(cache=True)
+def _solve_small(A, rhs, m):
+    """Gaussian elimination with partial pivoting on the leading m x m block, in place; the
+    solution is left in ``rhs[:m]``. False when the system is singular."""
+    for k in range(m):
+        piv = k
+        best = abs(A[k, k])
+        for i in range(k + 1, m):
+            if abs(A[i, k]) > best:
+                best = abs(A[i, k])
+                piv = i
+        if best == 0.0 or not np.isfinite(best):
+            return False
+        if piv != k:
+            for j in range(m):
+                A[k, j], A[piv, j] = A[piv, j], A[k, j]
+            rhs[k], rhs[piv] = rhs[piv], rhs[k]
+        for i in range(k + 1, m):
+            f = A[i, k] / A[k, k]
+            if f != 0.0:
+                for j in range(k, m):
+                    A[i, j] -= f * A[k, j]
+                rhs[i] -= f * rhs[k]
+    for k in range(m - 1, -1, -1):
+        s = rhs[k]
+        for j in range(k + 1, m):
+            s -= A[k, j] * rhs[j]
+        rhs[k] = s / A[k, k]
+    return True
+
+
+@njit(cache=True, fastmath=_FM)
+def active_sets(c, cat, pan, st, cor, rec, step, max_iter):
+    """Stage 3, per lane: the small active-set system, iterated until the set repeats; the
+    correction coefficients of stage 4; the recorded channels. A lane whose set does not settle
+    (or whose numbers are not finite) is marked failed at this step and left out from then on."""
+    alpha = c[8]
+    w1 = 1.0 - alpha
+    y = st.y
+    L = y.shape[2]
+    B = y.shape[0] * L
+    nd = cat.dm.shape[0]
+    npan = cor.gidx.shape[0]
+    m_max = nd + npan
+    A = np.empty((m_max, m_max))
+    rhs = np.empty(m_max)
+    S = np.empty(nd, dtype=np.int64)
+    P = np.empty(npan, dtype=np.int64)
+    gu0 = np.empty(npan)
+    du0 = np.empty(nd)
+    GZ = np.empty((npan, nd))     # g_q^T z_j (= d_j^T z_q)
+    GG = np.empty((npan, npan))   # g_q^T z_p
+    e_all = np.empty(nd)
+    delta = np.empty(npan)
+    gidx, gval = cor.gidx, cor.gval
+    for b in range(B):
+        cor.cpc[:, b] = 0.0
+    for j in range(nd):
+        cor.cs[j, :] = 0.0
+    for b in range(B):
+        if rec.fail[b] >= 0:
+            continue
+        g, ln = b // L, b % L
+        kd = cat.kd[b]
+        kc = pan.kc[b]
+        # right-hand sides and the coupling terms of this lane
+        for q in range(npan):
+            s = st.u0p[q, 0, b]
+            for k in range(4):
+                if gidx[q, k] >= 0:
+                    s += gval[q, k] * y[g, gidx[q, k], ln]
+            gu0[q] = s
+            for j in range(nd):
+                s = 0.0
+                for k in range(4):
+                    if gidx[q, k] >= 0:
+                        s += gval[q, k] * z_at(cat.Zd, j, gidx[q, k], b, L)
+                GZ[q, j] = s
+            for pp in range(npan):
+                s = pan.Ainv[0, 0, b] if pp == q else 0.0
+                for k in range(4):
+                    if gidx[q, k] >= 0:
+                        s += gval[q, k] * z_at(cor.zc, pp, gidx[q, k], b, L)
+                GG[q, pp] = s
+        for j in range(nd):
+            du0[j] = cat.e0[j, b] + y[g, cat.dm[j], ln] - y[g, cat.dc[j], ln]
+        converged = False
+        ns = 0
+        npc = 0
+        for _it in range(max_iter):
+            rec.iters[b] += 1
+            ns = 0
+            for j in range(nd):
+                if cor.slack[j, b]:
+                    S[ns] = j
+                    ns += 1
+            npc = 0
+            for q in range(npan):
+                if cor.contact[q, b]:
+                    P[npc] = q
+                    npc += 1
+            m = ns + npc
+            for ii in range(ns):
+                i = S[ii]
+                rhs[ii] = du0[i]
+                for jj in range(ns):
+                    A[ii, jj] = (1.0 if ii == jj else 0.0) - w1 * kd * lane_of(cat.DZ, i, S[jj], b)
+                for pp in range(npc):
+                    A[ii, ns + pp] = w1 * kc * GZ[P[pp], i]
+            for qq in range(npc):
+                q = P[qq]
+                rhs[ns + qq] = gu0[q]
+                for jj in range(ns):
+                    A[ns + qq, jj] = -w1 * kd * GZ[q, S[jj]]
+                for pp in range(npc):
+                    A[ns + qq, ns + pp] = (1.0 if qq == pp else 0.0) + w1 * kc * GG[q, P[pp]]
+            if m > 0 and not _solve_small(A, rhs, m):
+                break
+            for i in range(nd):
+                s = du0[i]
+                for jj in range(ns):
+                    s += w1 * kd * rhs[jj] * lane_of(cat.DZ, i, S[jj], b)
+                for pp in range(npc):
+                    s -= w1 * kc * rhs[ns + pp] * GZ[P[pp], i]
+                e_all[i] = s
+            for q in range(npan):
+                s = gu0[q]
+                for jj in range(ns):
+                    s += w1 * kd * rhs[jj] * GZ[q, S[jj]]
+                for pp in range(npc):
+                    s -= w1 * kc * rhs[ns + pp] * GG[q, P[pp]]
+                delta[q] = s
+            same = True
+            for i in range(nd):
+                if (e_all[i] < 0.0) != cor.slack[i, b]:
+                    same = False
+                cor.slack[i, b] = e_all[i] < 0.0
+            for q in range(npan):
+                if (delta[q] > 0.0) != cor.contact[q, b]:
+                    same = False
+                cor.contact[q, b] = delta[q] > 0.0
+            if same:
+                converged = True
+                break
+        finite = True
+        for q in range(npan):
+            finite = finite and np.isfinite(delta[q]) and np.isfinite(gu0[q])
+        if not converged or not finite:
+            rec.fail[b] = step
+            for j in range(nd):
+                cor.slack[j, b] = False
+            continue
+        # corrections of stage 4 (the solution of the last pass belongs to the set S, P)
+        for jj in range(ns):
+            cor.cs[S[jj], b] = w1 * kd * rhs[jj]
+        for pp in range(npc):
+            cor.cpc[P[pp], b] = w1 * kc * rhs[ns + pp]
+        # recorded channels of the corrected state
+        for q in range(npan):
+            rec.force[step, q, b] = kc * delta[q] if delta[q] > 0.0 else 0.0
+            rec.head[step, q, b] = st.u0p[q, 0, b] - cor.cpc[q, b] * pan.Ainv[0, 0, b]
+        for si in range(cat.sup.shape[0]):
+            i = cat.sup[si]
+            if i < 0:
+                rec.sup[step, si, b] = 0.0
+                continue
+            s = y[g, i, ln]
+            for jj in range(ns):
+                s += cor.cs[S[jj], b] * z_at(cat.Zd, S[jj], i, b, L)
+            for q in range(npan):
+                s -= cor.cpc[q, b] * z_at(cor.zc, q, i, b, L)
+            rec.sup[step, si, b] = s
+    # droppers slack in some lane: their columns enter stage 4 with per-lane coefficients
+    m = 0
+    for j in range(nd):
+        anyslack = False
+        for b in range(B):
+            if cor.cs[j, b] != 0.0:
+                anyslack = True
+        if anyslack:
+            cor.sl[m] = j
+            for b in range(B):
+                cor.csl[m, b] = cor.cs[j, b]
+            m += 1
+    return m
+
+
+# ------------------------------------------------------------------------------------------------
+# the time loop
+
+
+@njit(cache=True, fastmath=_FM)
+def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter):
+    """Every step of every lane (stages 1-4 of the module docstring). Returns the number of steps
+    done (all of them unless every lane failed)."""
+    n_t = geo.x.shape[0]
+    G = st.y.shape[0]
+    B = G * st.y.shape[2]
+    for g in range(G):
+        update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0)
+    pantograph_update_rhs(False, hht, c, pan, st, cor.cpc)
+    for step in range(1, n_t):
+        for g in range(G):
+            backward(w, cat.U, cat.dinv, st.y, g)
+        contact_columns(w, w_one, cat, geo, step, cor)
+        nsl = active_sets(c, cat, pan, st, cor, rec, step, max_iter)
+        alive = 0
+        for b in range(B):
+            if rec.fail[b] < 0:
+                alive += 1
+        if alive == 0:
+            return step
+        if step < n_t - 1:
+            for g in range(G):
+                update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl)
+            pantograph_update_rhs(True, hht, c, pan, st, cor.cpc)
+    return n_t

@@ -1,0 +1,304 @@
+"""Explicit SIMD lanes for the batched solver's compiled kernels (numba).
+
+A batch of B design points stores every unknown as B values side by side (``y[i, 0..B-1]``). The
+kernels walk the lanes in chunks of ``W`` values held in one machine vector: ``Lanes(W)`` is a
+numba type backed by an LLVM ``<W x double>``, with ``+ - *`` (a float operand is broadcast),
+loads and stores. Why not numba's own vectoriser: the band sweeps are chains of dependent rows,
+and the gain comes from carrying the last five rows of every lane in vector registers; numba's
+loop vectoriser vectorises innermost loops only (the carried rows then go through memory), and
+its SLP vectoriser, which could pack unrolled lanes, is off by default since numba 0.57 (it
+miscompiled). Measured on this machine (10 403 rows): one forward sweep, single right-hand side
+15.5 us; 4 lanes in one ``<4 x double>`` 17.9 us (3.5x the throughput); the same through numba's
+loop vectoriser, 8 lanes, 93 us (1.4x).
+
+The kernels are written once for a lane width marker ``LaneWidth(W)``; numba compiles one
+specialisation per width: ``W = 1`` (a single run: plain scalar code, the five carried values in
+scalar registers) and ``W = 4`` (batches: four lanes per AVX vector). Every operation rounds like
+the scalar one (multiply and add may be fused to an FMA, as the scalar kernels allow), so a lane
+gives the single run's numbers up to the order of operations.
+"""
+
+from __future__ import annotations
+
+import operator
+
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import (
+    NativeValue,
+    intrinsic,
+    models,
+    overload,
+    register_model,
+    typeof_impl,
+    unbox,
+)
+
+_FLAGS = ("contract",)   # allow fused multiply-add, nothing else (no reassociation)
+_I32 = ir.IntType(32)
+
+
+class LaneWidth:
+    """Python-side marker: pass ``LaneWidth(4)`` to a kernel to compile its 4-lane version."""
+
+    def __init__(self, w: int):
+        if w not in (1, 2, 4, 8):
+            raise ValueError(f"lane width must be 1, 2, 4 or 8 (given {w})")
+        self.w = w
+
+    def __repr__(self) -> str:
+        return f"LaneWidth({self.w})"
+
+
+class LaneWidthType(types.Type):
+    def __init__(self, w: int):
+        self.w = w
+        super().__init__(name=f"LaneWidth({w})")
+
+
+class LanesType(types.Type):
+    """W float64 values in one vector register."""
+
+    def __init__(self, w: int):
+        self.w = w
+        super().__init__(name=f"Lanes({w})")
+
+
+@register_model(LaneWidthType)
+class _LaneWidthModel(models.OpaqueModel):
+    pass
+
+
+@register_model(LanesType)
+class _LanesModel(models.PrimitiveModel):
+    def __init__(self, dmm, fe_type):
+        super().__init__(dmm, fe_type, _lty(fe_type.w))
+
+
+@typeof_impl.register(LaneWidth)
+def _typeof_lane_width(val, c):
+    return LaneWidthType(val.w)
+
+
+@unbox(LaneWidthType)
+def _unbox_lane_width(typ, obj, c):
+    return NativeValue(c.context.get_constant_null(typ))
+
+
+_HALF = 4   # widest vector used: 4 doubles (AVX); 8 lanes are two of them (two independent chains)
+
+
+def _vty(w: int) -> ir.VectorType:
+    return ir.VectorType(ir.DoubleType(), w)
+
+
+def _lty(w: int):
+    """LLVM type of Lanes(w): one vector up to 4 lanes, a pair of 4-vectors for 8."""
+    return _vty(w) if w <= _HALF else ir.LiteralStructType([_vty(_HALF)] * (w // _HALF))
+
+
+def _parts(builder, v, w: int) -> list:
+    return [v] if w <= _HALF else [builder.extract_value(v, k) for k in range(w // _HALF)]
+
+
+def _join(builder, parts: list, w: int):
+    if w <= _HALF:
+        return parts[0]
+    out = ir.Constant(_lty(w), ir.Undefined)
+    for k, p in enumerate(parts):
+        out = builder.insert_value(out, p, k)
+    return out
+
+
+def _splat(builder, x, w: int):
+    v = builder.insert_element(ir.Constant(_vty(min(w, _HALF)), ir.Undefined), x, ir.Constant(_I32, 0))
+    v = builder.shuffle_vector(v, v, ir.Constant(ir.VectorType(_I32, min(w, _HALF)), [0] * min(w, _HALF)))
+    return _join(builder, [v] * max(1, w // _HALF), w)
+
+
+def _data_ptr(context, builder, aryty, ary, idx):
+    a = context.make_array(aryty)(context, builder, ary)
+    return builder.gep(a.data, [idx])
+
+
+def _load(builder, ptr, w: int):
+    h = min(w, _HALF)
+    parts = [builder.load(builder.bitcast(builder.gep(ptr, [ir.Constant(ir.IntType(64), k * h)]),
+                                          _vty(h).as_pointer()), align=8) for k in range(max(1, w // _HALF))]
+    return _join(builder, parts, w)
+
+
+def _store(builder, v, ptr, w: int):
+    h = min(w, _HALF)
+    for k, p in enumerate(_parts(builder, v, w)):
+        builder.store(p, builder.bitcast(builder.gep(ptr, [ir.Constant(ir.IntType(64), k * h)]),
+                                         _vty(h).as_pointer()), align=8)
+
+
+@intrinsic
+def zeros(typingctx, width):
+    """A vector of zeros."""
+    w = width.w
+
+    def codegen(context, builder, sig, args):
+        return _join(builder, [ir.Constant(_vty(min(w, _HALF)), [0.0] * min(w, _HALF))] * max(1, w // _HALF), w)
+
+    return LanesType(w)(width), codegen
+
+
+@intrinsic
+def splat(typingctx, width, x):
+    """``x`` in every lane."""
+    w = width.w
+
+    def codegen(context, builder, sig, args):
+        return _splat(builder, context.cast(builder, args[1], sig.args[1], types.float64), w)
+
+    return LanesType(w)(width, x), codegen
+
+
+@intrinsic
+def load(typingctx, width, arr, idx):
+    """W consecutive values of a C-contiguous float64 array from flat element index ``idx``."""
+    w = width.w
+    if not (isinstance(arr, types.Array) and arr.dtype == types.float64 and arr.layout == "C"):
+        return None
+
+    def codegen(context, builder, sig, args):
+        return _load(builder, _data_ptr(context, builder, sig.args[1], args[1], args[2]), w)
+
+    return LanesType(w)(width, arr, idx), codegen
+
+
+@intrinsic
+def store(typingctx, arr, idx, v):
+    """Write the W values of ``v`` to flat element index ``idx`` of a C-contiguous float64 array."""
+    if not (isinstance(v, LanesType) and isinstance(arr, types.Array) and arr.layout == "C"):
+        return None
+    w = v.w
+
+    def codegen(context, builder, sig, args):
+        _store(builder, args[2], _data_ptr(context, builder, sig.args[0], args[0], args[1]), w)
+        return context.get_dummy_value()
+
+    return types.void(arr, idx, v), codegen
+
+
+def _binary(op: str):
+    @intrinsic
+    def impl(typingctx, a, b):
+        if not (isinstance(a, LanesType) and isinstance(b, LanesType) and a.w == b.w):
+            return None
+
+        def codegen(context, builder, sig, args):
+            f = getattr(builder, op)
+            pa, pb = _parts(builder, args[0], a.w), _parts(builder, args[1], a.w)
+            return _join(builder, [f(x, y, flags=_FLAGS) for x, y in zip(pa, pb)], a.w)
+
+        return a(a, b), codegen
+
+    return impl
+
+
+_vadd, _vsub, _vmul = _binary("fadd"), _binary("fsub"), _binary("fmul")
+
+
+@intrinsic
+def _broadcast(typingctx, like, x):
+    w = like.w
+
+    def codegen(context, builder, sig, args):
+        return _splat(builder, context.cast(builder, args[1], sig.args[1], types.float64), w)
+
+    return LanesType(w)(like, x), codegen
+
+
+@intrinsic
+def _vneg(typingctx, a):
+    def codegen(context, builder, sig, args):
+        return _join(builder, [builder.fneg(x, flags=_FLAGS) for x in _parts(builder, args[0], a.w)], a.w)
+
+    return a(a), codegen
+
+
+def _lanes_op(vop):
+    def typer(a, b):
+        la, lb = isinstance(a, LanesType), isinstance(b, LanesType)
+        if la and lb:
+            return lambda a, b: vop(a, b)
+        if la and isinstance(b, (types.Float, types.Integer)):
+            return lambda a, b: vop(a, _broadcast(a, b))
+        if lb and isinstance(a, (types.Float, types.Integer)):
+            return lambda a, b: vop(_broadcast(b, a), b)
+        return None
+
+    return typer
+
+
+overload(operator.add)(_lanes_op(_vadd))
+overload(operator.sub)(_lanes_op(_vsub))
+overload(operator.mul)(_lanes_op(_vmul))
+
+
+@overload(operator.neg)
+def _neg(a):
+    if isinstance(a, LanesType):
+        return lambda a: _vneg(a)
+    return None
+
+
+@intrinsic
+def lane(typingctx, v, k):
+    """Lane ``k`` of ``v`` as a float."""
+    if not isinstance(v, LanesType):
+        return None
+
+    w = v.w
+
+    def codegen(context, builder, sig, args):
+        # lanes are few; a chain of selects keeps k a run-time value
+        out = ir.Constant(ir.DoubleType(), 0.0)
+        h = min(w, _HALF)
+        for j, part in enumerate(_parts(builder, args[0], w)):
+            for e in range(h):
+                hit = builder.icmp_signed("==", args[1], ir.Constant(args[1].type, j * h + e))
+                out = builder.select(hit, builder.extract_element(part, ir.Constant(_I32, e)), out)
+        return out
+
+    return types.float64(v, k), codegen
+
+
+@intrinsic
+def absmax(typingctx, v):
+    """The largest ``|lane|`` of ``v`` (NaN lanes are ignored by the comparison)."""
+    if not isinstance(v, LanesType):
+        return None
+    w = v.w
+
+    def codegen(context, builder, sig, args):
+        fabs = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]),
+                                              "llvm.fabs.f64")
+        out = ir.Constant(ir.DoubleType(), 0.0)
+        h = min(w, _HALF)
+        for part in _parts(builder, args[0], w):
+            for e in range(h):
+                x = builder.call(fabs, [builder.extract_element(part, ir.Constant(_I32, e))])
+                out = builder.select(builder.fcmp_ordered(">", x, out), x, out)
+        return out
+
+    return types.float64(v), codegen
+
+
+@intrinsic
+def width_of(typingctx, width):
+    """The lane width W of a marker, as an int."""
+    w = width.w
+
+    def codegen(context, builder, sig, args):
+        return ir.Constant(ir.IntType(64), w)
+
+    return types.int64(width), codegen
+
+
+__all__ = ["LaneWidth", "LanesType", "absmax", "lane", "load", "splat", "store", "width_of", "zeros"]
