@@ -1,13 +1,16 @@
-"""Benchmark: the 43-run central composite design of studies/ccd.yaml on the seed case, with
---jobs 2 and --jobs 1 in the same process; prints the wall times and the speed-up.
+"""Benchmark: the 43-run central composite design of studies/ccd.yaml on the seed case, one run at
+a time (``--batch 1``, today's path before batching) and batched, both with ``--jobs 2``, in the
+same process; then ``panto study paper`` end to end both ways (subprocesses, warm caches).
 
-    python benchmarks/bench_study.py
+    python benchmarks/bench_study.py [--skip-paper]
 
-Not a test: nothing here asserts on time. Uses a temporary output folder.
+Not a test: nothing here asserts on time. Uses temporary output folders.
 """
 
 from __future__ import annotations
 
+import argparse
+import subprocess
 import sys
 import tempfile
 import time
@@ -21,21 +24,38 @@ from pantocli.study.runner import Runner  # noqa: E402
 from pantocli.study.steps import StudyContext, run_step  # noqa: E402
 
 
-def timed(jobs: int) -> tuple[float, int]:
+def timed(jobs: int, batch: int | None) -> tuple[float, int, object]:
     study = load_study(ROOT / "studies" / "ccd.yaml")
     step = next(s for s in study.config.steps if s.type == "ccd")
-    ctx = StudyContext(study=study, out=Path(tempfile.mkdtemp()), runner=Runner(jobs=jobs, quiet=True))
+    ctx = StudyContext(study=study, out=Path(tempfile.mkdtemp()), runner=Runner(jobs=jobs, quiet=True, batch=batch))
     t0 = time.perf_counter()
     out = run_step(ctx, step)
-    return time.perf_counter() - t0, int((out.runs["status"] == "ok").sum())
+    return time.perf_counter() - t0, int((out.runs["status"] == "ok").sum()), out.runs
 
 
 def main() -> None:
-    t2, ok2 = timed(2)
-    print(f"43-run CCD, --jobs 2: {t2:6.1f} s wall ({ok2} runs ok)")
-    t1, ok1 = timed(1)
-    print(f"43-run CCD, --jobs 1: {t1:6.1f} s wall ({ok1} runs ok)")
-    print(f"speed-up of --jobs 2 over --jobs 1: {t1 / t2:.2f}x")
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--skip-paper", action="store_true")
+    args = ap.parse_args()
+    timed(2, None)   # warm the workers' compile caches
+    t1, ok1, runs1 = timed(2, 1)
+    print(f"43-run CCD, --jobs 2 --batch 1: {t1:6.2f} s wall ({ok1} runs ok)")
+    tb, okb, runsb = timed(2, None)
+    print(f"43-run CCD, --jobs 2, batched : {tb:6.2f} s wall ({okb} runs ok)")
+    print(f"speed-up of batching: {t1 / tb:.2f}x")
+    diff = (runs1["sigma"] - runsb["sigma"]).abs().max()
+    print(f"largest difference in sigma between the two: {diff:.2e} N")
+    if args.skip_paper:
+        return
+    panto = Path(sys.executable).with_name("panto")
+    walls = {}
+    for label, extra in (("--batch 1", ["--batch", "1"]), ("batched", [])):
+        cmd = [str(panto), "study", "paper", "--quiet", "--jobs", "2", "--out", tempfile.mkdtemp(), *extra]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, cwd=ROOT, check=True)
+        walls[label] = time.perf_counter() - t0
+        print(f"panto study paper {label}: {walls[label]:6.2f} s wall (73 FE runs, plots, report)")
+    print(f"speed-up of batching, whole study: {walls['--batch 1'] / walls['batched']:.2f}x")
 
 
 if __name__ == "__main__":

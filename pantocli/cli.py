@@ -191,6 +191,8 @@ def _study_options(fn):
         click.option("--resume", is_flag=True, help="Skip runs whose input hash is already in runs.csv."),
         click.option("--quiet", is_flag=True, help="No progress bar, no tables."),
         click.option("--allow-failures", is_flag=True, help="Exit 0 even when some runs failed."),
+        click.option("--batch", type=click.IntRange(min=1), default=None,
+                     help="Runs per batch of the fast solver (default: from the run count and jobs; 1: one at a time)."),
         click.option("--backend", type=click.Choice(["loky", "dask"]), default="loky", show_default=True),
         click.option("--scheduler", default=None, help="Dask scheduler address (with --backend dask)."),
     ]
@@ -199,7 +201,7 @@ def _study_options(fn):
     return fn
 
 
-def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler):
+def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch=None):
     from pantocli.study.load import load_study
     from pantocli.study.runner import Runner
     from pantocli.study.steps import StudyContext
@@ -207,7 +209,7 @@ def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler):
     study = load_study(study_name)
     cfg = study.config
     out = Path(out_dir) if out_dir else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
-    runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet)
+    runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch)
     log = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
     return StudyContext(study=study, out=out, runner=runner, resume=resume, log=log)
 
@@ -271,11 +273,11 @@ def _finish(ctx, allow_failures: bool) -> None:
 
 
 def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler,
-                 **step_kw):
+                 batch=None, **step_kw):
     from pantocli.study import schema
     from pantocli.study.steps import run_step
 
-    ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler)
+    ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch)
     steps = [s for s in ctx.study.config.steps if s.type == kind]
     if steps:
         step = steps[0]
@@ -342,12 +344,12 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
               help="Surface to optimise (default: the study's fit step output).")
 @_study_options
 @_handle_errors
-def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler):
+def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failures, batch, backend, scheduler):
     """Differential evolution on the study's surface, or on the simulator (step `objective: simulator`)."""
     from pantocli.errors import ConfigError
     from pantocli.study.steps import optimise_step
 
-    ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler)
+    ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler, batch)
     steps = [s for s in ctx.study.config.steps if s.type == "optimise-de"]
     if not steps:
         raise ConfigError(f"{ctx.study.path}: steps: no optimise-de step in this study")
@@ -363,14 +365,14 @@ def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failure
 @click.option("--no-report", is_flag=True, help="Skip report.html / report.md at the end.")
 @_study_options
 @_handle_errors
-def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler):
+def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failures, batch, backend, scheduler):
     """Run studies/NAME.yaml (or a path) end to end, each step in its own subfolder."""
     import time
 
     from pantocli.errors import ConfigError
     from pantocli.study.steps import run_step
 
-    ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler)
+    ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch)
     steps = ctx.study.config.steps
     if only:
         wanted = [s.strip() for s in only.split(",")]

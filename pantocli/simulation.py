@@ -5,13 +5,18 @@ Pure: takes a :class:`SimulationConfig`, returns result objects; writes nothing,
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pantocli.config.schema import SimulationConfig
+from pantocli.errors import PantoError
 from pantocli.model.catenary import build_catenary
 from pantocli.model.system import build_system
 from pantocli.post.statistics import Statistics, checks, lowpass, statistics
@@ -75,6 +80,19 @@ def _solver(name: str):
     raise ValueError(f"unknown solver '{name}' (allowed: {', '.join(SOLVERS)})")
 
 
+def evaluate(config: SimulationConfig, speed_km_h: float, res: SimulationResult, wall_time_s: float,
+             solve_time_s: float) -> SpeedOutcome:
+    """Filter the contact force and evaluate every pantograph of one solved run."""
+    run = config.run
+    filtered = lowpass(res.contact_force_N, run.time_step_s, run.filter_cutoff_Hz, run.filter_order)
+    pans = []
+    for p, off in enumerate(config.train.pantograph_offsets_m):
+        st = statistics(config, res, filtered, p)
+        pans.append(PantographOutcome(index=p, offset_m=off, statistics=st, checks=checks(config, st, speed_km_h)))
+    return SpeedOutcome(speed_km_h=speed_km_h, result=res, filtered_N=filtered, pantographs=pans,
+                        wall_time_s=wall_time_s, solve_time_s=solve_time_s)
+
+
 def simulate_speed(config: SimulationConfig, speed_km_h: float, solver: str = "fast",
                    catenary=None) -> SpeedOutcome:
     """Simulate one speed and evaluate every pantograph."""
@@ -83,14 +101,8 @@ def simulate_speed(config: SimulationConfig, speed_km_h: float, solver: str = "f
     t1 = time.perf_counter()
     res = _solver(solver)(system)
     t2 = time.perf_counter()
-    run = config.run
-    filtered = lowpass(res.contact_force_N, run.time_step_s, run.filter_cutoff_Hz, run.filter_order)
-    pans = []
-    for p, off in enumerate(config.train.pantograph_offsets_m):
-        st = statistics(config, res, filtered, p)
-        pans.append(PantographOutcome(index=p, offset_m=off, statistics=st, checks=checks(config, st, speed_km_h)))
-    return SpeedOutcome(speed_km_h=speed_km_h, result=res, filtered_N=filtered, pantographs=pans,
-                        wall_time_s=time.perf_counter() - t0, solve_time_s=t2 - t1)
+    sp = evaluate(config, speed_km_h, res, 0.0, t2 - t1)
+    return dataclasses.replace(sp, wall_time_s=time.perf_counter() - t0)
 
 
 def simulate(config: SimulationConfig, solver: str = "fast",
@@ -103,3 +115,104 @@ def simulate(config: SimulationConfig, solver: str = "fast",
     cat = build_catenary(config.catenary, config.run)
     out = [simulate_speed(config, v, solver, cat) for v in speeds]
     return SimulationOutcome(config=config, solver=solver, speeds=out, wall_time_s=time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------------------------------------
+# many design points: batched
+
+
+def catenary_build_key(config: SimulationConfig) -> str:
+    """What :func:`build_catenary` depends on: the catenary and the run settings it reads."""
+    run = config.run
+    payload = {"catenary": config.catenary.model_dump(mode="json"), "element_length_m": run.element_length_m,
+               "gravity_m_s2": run.gravity_m_s2, "rayleigh_mass_1_s": run.rayleigh_mass_1_s,
+               "rayleigh_stiffness_s": run.rayleigh_stiffness_s}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+
+def batch_key(config: SimulationConfig, speed_km_h: float) -> tuple:
+    """Design points with equal keys share a mesh, speed, time step, integrator, train and run
+    positions, and can go through the solver as lanes of one batch."""
+    cat, run = config.catenary, config.run
+    return (cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m), run.element_length_m, float(speed_km_h),
+            run.time_step_s, run.integrator, run.hht_alpha if run.integrator == "hht" else 0.0,
+            run.start_position_m, run.end_position_m, tuple(config.train.pantograph_offsets_m),
+            len(config.pantograph.masses_kg))
+
+
+@dataclass
+class ModelCache:
+    """What a worker keeps between batches: the last catenaries it built and their factorisations
+    (by a hash of the catenary and the run settings), so that a study on one line builds and
+    factorises it once per worker. ``size`` bounds how many are kept."""
+
+    size: int = 4
+    catenaries: OrderedDict = field(default_factory=OrderedDict)
+    factors: OrderedDict = field(default_factory=OrderedDict)
+
+    def catenary(self, config: SimulationConfig):
+        key = catenary_build_key(config)
+        if key in self.catenaries:
+            self.catenaries.move_to_end(key)
+            return self.catenaries[key]
+        cat = build_catenary(config.catenary, config.run)
+        self.catenaries[key] = cat
+        while len(self.catenaries) > self.size:
+            self.catenaries.popitem(last=False)
+        return cat
+
+    def trim(self) -> None:
+        while len(self.factors) > self.size:
+            self.factors.popitem(last=False)
+
+
+def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = "fast",
+                    cache: ModelCache | None = None, max_batch: int | None = None) -> list[SpeedOutcome | Exception]:
+    """Simulate many (config, speed) design points; with the fast solver, compatible points (equal
+    :func:`batch_key`) go through the solver together as the lanes of one batch (at most
+    ``max_batch`` lanes). One outcome, or the error of that point, per point, in order."""
+    cache = cache if cache is not None else ModelCache()
+    out: list[SpeedOutcome | Exception | None] = [None] * len(points)
+    systems: dict[int, object] = {}
+    built_s: dict[int, float] = {}
+    for i, (cfg, v) in enumerate(points):
+        t0 = time.perf_counter()
+        try:
+            systems[i] = build_system(cfg, v, cache.catenary(cfg))
+        except PantoError as exc:
+            out[i] = exc
+        built_s[i] = time.perf_counter() - t0
+    if solver != "fast":
+        for i, system in systems.items():
+            t0 = time.perf_counter()
+            try:
+                res = _solver(solver)(system)
+            except PantoError as exc:
+                out[i] = exc
+                continue
+            t1 = time.perf_counter()
+            cfg, v = points[i]
+            out[i] = evaluate(cfg, v, res, built_s[i] + time.perf_counter() - t0, t1 - t0)
+        return out  # type: ignore[return-value]
+    from pantocli.solve.fast import simulate_batch
+
+    groups: dict[tuple, list[int]] = {}
+    for i in systems:
+        groups.setdefault(batch_key(*points[i]), []).append(i)
+    for members in groups.values():
+        step = max_batch or len(members)
+        for k in range(0, len(members), step):
+            chunk = members[k:k + step]
+            t0 = time.perf_counter()
+            results = simulate_batch([systems[i] for i in chunk], factors=cache.factors)
+            cache.trim()
+            solve_s = (time.perf_counter() - t0) / len(chunk)
+            for i, res in zip(chunk, results, strict=True):
+                if isinstance(res, Exception):
+                    out[i] = res
+                    continue
+                t1 = time.perf_counter()
+                cfg, v = points[i]
+                sp = evaluate(cfg, v, res, 0.0, solve_s)
+                out[i] = dataclasses.replace(sp, wall_time_s=built_s[i] + solve_s + time.perf_counter() - t1)
+    return out  # type: ignore[return-value]

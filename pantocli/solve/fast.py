@@ -167,14 +167,31 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     if not systems:
         return []
     _check_compatible(systems)
-    s0 = systems[0]
-    run = s0.config.run
+    run = systems[0].config.run
     it = Integrator.from_run(run.integrator, run.hht_alpha, run.time_step_s)
     hht = it.alpha != 0.0
     n_lanes = len(systems)
     G, L = lane_layout(n_lanes)
     B = G * L
-    lanes = list(systems) + [systems[0]] * (B - n_lanes)
+    # static start of every lane; a lane without one fails alone (its place is kept by lane 0's
+    # system, or by the first lane that has a static start)
+    u_static: list[NDArray[np.float64] | None] = []
+    start_errors: dict[int, str] = {}
+    for b, s in enumerate(systems):
+        try:
+            u_static.append(static_state(s))
+        except ConvergenceError as exc:
+            u_static.append(None)
+            start_errors[b] = str(exc)
+    good = [b for b, u in enumerate(u_static) if u is not None]
+    if not good:
+        return [ConvergenceError(start_errors[b]) for b in range(n_lanes)]
+    stand_in = good[0]
+    lanes = [s if u_static[b] is not None else systems[stand_in] for b, s in enumerate(systems)]
+    lanes += [systems[stand_in]] * (B - n_lanes)
+    u_lanes = [u if u is not None else u_static[stand_in] for u in u_static]
+    u_lanes += [u_static[stand_in]] * (B - n_lanes)
+    s0 = lanes[0]
     cat0 = s0.cat
     n, nd = cat0.n, len(cat0.dropper_m)
     n_pan, n_p = s0.n_pantographs, s0.n_p
@@ -228,10 +245,9 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     n_t = x.shape[0]
     geo = kn.Geometry(xn=cat0.mesh.x_m, elem_dofs=s0.elem_dofs.astype(np.int64), x=x)
 
-    # static start of every lane and the initial state (v = a = 0, r = 0)
-    u_static = [static_state(s) for s in lanes]
-    ucat = _lanes([u[:n] for u in u_static], G, L)
-    upan = np.stack([u[n:].reshape(n_pan, n_p) for u in u_static], axis=-1)     # (n_pan, n_p, B)
+    # the initial state: the static start, v = a = 0, r = 0
+    ucat = _lanes([u[:n] for u in u_lanes], G, L)
+    upan = np.stack([u[n:].reshape(n_pan, n_p) for u in u_lanes], axis=-1)     # (n_pan, n_p, B)
     big = (G, n, L) if hht else (1, 1, 1)
     small = (n_pan, n_p, B) if hht else (1, 1, 1)
     st = kn.State(
@@ -245,7 +261,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     head = np.zeros((n_t, n_pan, B))
     sup = cat0.support_c
     sup_h = np.zeros((n_t, len(sup), B))
-    for b, (s, u) in enumerate(zip(lanes, u_static, strict=True)):
+    for b, (s, u) in enumerate(zip(lanes, u_lanes, strict=True)):
         slack[:, b] = s.cat.dropper_e0_m + u[s.cat.dropper_m] - u[s.cat.dropper_c] < 0.0
         for p in range(n_pan):
             idx, val = s.contact_vector(p, float(x[0, p]))
@@ -259,8 +275,9 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
                   gidx=np.zeros((n_pan, 4), dtype=np.int64), gval=np.zeros((n_pan, 4)), slack=slack,
                   contact=contact, cs=np.zeros((nd, B)), csl=np.zeros((nd, B)), sl=np.zeros(nd, dtype=np.int64),
                   cpc=np.zeros((n_pan, B)))
-    rec = kn.Records(force=force, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64),
-                     fail=-np.ones(B, dtype=np.int64))
+    fail = -np.ones(B, dtype=np.int64)
+    fail[list(start_errors)] = 0
+    rec = kn.Records(force=force, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64), fail=fail)
     c = (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha)
 
     t_loop = time.perf_counter()
@@ -270,6 +287,9 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     out: list[SimulationResult | ConvergenceError] = []
     support_x = cat0.mesh.x_m[cat0.mesh.support_nodes]
     for b, s in enumerate(systems):
+        if b in start_errors:
+            out.append(ConvergenceError(start_errors[b]))
+            continue
         if rec.fail[b] >= 0:
             k = int(rec.fail[b])
             out.append(ConvergenceError(f"fast solver: the active set did not settle (or the run diverged) at "

@@ -1,8 +1,12 @@
 """The one runner for every study step: independent, picklable runs executed through joblib.
 
 This is the only module that imports joblib. Each run carries its resolved base config (a JSON
-mapping), its overrides and the speeds it needs; a worker validates it, builds its own model and
-returns one row. A run that fails is a row with ``status = "failed"`` and its message.
+mapping), its overrides and the speeds it needs. Runs are handed to the workers in batches
+(:func:`plan_batches`): a worker validates each run, builds the models (keeping the catenaries and
+factorisations it has built, :class:`pantocli.simulation.ModelCache`), puts the design points that
+share a mesh through the fast solver as the lanes of one batch, and returns one row per run. A
+run that fails is a row with ``status = "failed"`` and its message; a failed lane fails its row
+only.
 
 Input hash: sha256 of the canonical JSON of (base config, overrides, speeds, solver, tool version);
 ``--resume`` skips runs whose hash is already recorded, so a killed study loses only the runs in
@@ -12,6 +16,7 @@ flight. The progress bar (tqdm) shows runs done, failures and ETA on a terminal.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import math
 import os
@@ -26,7 +31,7 @@ from pydantic import ValidationError
 
 from pantocli import __version__
 from pantocli.config.schema import SimulationConfig
-from pantocli.errors import ConfigError
+from pantocli.errors import ConfigError, PantoError
 
 
 @dataclass(frozen=True)
@@ -53,39 +58,125 @@ def stat_column(statistic: str, speed_km_h: float, pantograph: int = 1) -> str:
     return f"{statistic}{sfx}@{speed_km_h:g}kmh"
 
 
-def execute(spec: RunSpec) -> dict[str, Any]:
-    """Run one spec; never raises (a failure is a row)."""
-    from pantocli.simulation import simulate
+_CACHE = None   # the worker's ModelCache: catenaries and factorisations it has built
 
-    t0 = time.perf_counter()
-    row: dict[str, Any] = {"run_id": spec.run_id, "input_hash": spec.input_hash, **spec.meta}
-    row.update({k: v for k, v in spec.overrides.items()})
-    try:
-        cfg = SimulationConfig.model_validate(spec.base).updated(
-            {**spec.overrides, "run.speeds_km_h": list(spec.speeds_km_h)})
-        out = simulate(cfg, solver=spec.solver)
-        for sp in out.speeds:
-            for p in sp.pantographs:
-                for k, v in p.statistics.as_dict().items():
-                    row[stat_column(k, sp.speed_km_h, p.index + 1)] = v
-                row[stat_column("en50119_pass", sp.speed_km_h, p.index + 1)] = bool(p.checks["en50119_pass"])
-            row[f"speed_over_wave_speed@{sp.speed_km_h:g}kmh"] = sp.pantographs[0].checks["speed_over_wave_speed"]
-        bad = [k for k, v in row.items() if isinstance(v, float) and not math.isfinite(v)]
-        if bad:
-            raise FloatingPointError(f"non-finite result in {bad[0]} (the run diverged)")
-        row["status"], row["message"] = "ok", ""
-    except ValidationError as exc:  # a design point outside what the model allows
+
+def _worker_cache():
+    global _CACHE
+    if _CACHE is None:
+        from pantocli.simulation import ModelCache
+
+        _CACHE = ModelCache()
+    return _CACHE
+
+
+def _validated(spec: RunSpec) -> SimulationConfig:
+    return SimulationConfig.model_validate(spec.base).updated({**spec.overrides, "run.speeds_km_h": list(spec.speeds_km_h)})
+
+
+def _failure_message(exc: BaseException) -> str:
+    if isinstance(exc, ValidationError):  # a design point outside what the model allows
         from pantocli.config.loader import format_validation_error
 
-        row["status"], row["message"] = "failed", "; ".join(
-            line.removeprefix("overrides: ") for line in format_validation_error(exc, "overrides", SimulationConfig))
-    except Exception as exc:  # a failed run is a row, the study goes on
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        if not isinstance(exc, (ConfigError, FloatingPointError)):
-            msg = f"{type(exc).__name__}: {msg} [{traceback.extract_tb(exc.__traceback__)[-1].name}]"
-        row["status"], row["message"] = "failed", msg
-    row["wall_time_s"] = time.perf_counter() - t0
-    return row
+        return "; ".join(line.removeprefix("overrides: ")
+                         for line in format_validation_error(exc, "overrides", SimulationConfig))
+    msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    if not isinstance(exc, (PantoError, FloatingPointError)):
+        msg = f"{type(exc).__name__}: {msg} [{traceback.extract_tb(exc.__traceback__)[-1].name}]"
+    return msg
+
+
+def execute_many(specs: list[RunSpec], max_batch: int | None = None) -> list[dict[str, Any]]:
+    """Run specs; never raises (a failure is a row). Their (config, speed) points that share a
+    mesh, speed and time step go through the fast solver as the lanes of one batch (at most
+    ``max_batch`` lanes; 1: one run at a time); a failed lane fails its row only."""
+    from pantocli.simulation import simulate_points
+
+    t0 = time.perf_counter()
+    rows: list[dict[str, Any]] = []
+    points: dict[str, list[tuple[SimulationConfig, float]]] = {}
+    owner: dict[str, list[int]] = {}
+    for k, spec in enumerate(specs):
+        row: dict[str, Any] = {"run_id": spec.run_id, "input_hash": spec.input_hash, **spec.meta}
+        row.update(dict(spec.overrides.items()))
+        rows.append(row)
+        try:
+            cfg = _validated(spec)
+        except Exception as exc:
+            row["status"], row["message"] = "failed", _failure_message(exc)
+            continue
+        for v in spec.speeds_km_h:
+            points.setdefault(spec.solver, []).append((cfg, float(v)))
+            owner.setdefault(spec.solver, []).append(k)
+    walls = [0.0] * len(specs)
+    for solver, pts in points.items():
+        outcomes = simulate_points(pts, solver=solver, cache=_worker_cache(), max_batch=max_batch)
+        for k, sp in zip(owner[solver], outcomes, strict=True):
+            row = rows[k]
+            if row.get("status") == "failed":
+                continue
+            if isinstance(sp, Exception):
+                row["status"], row["message"] = "failed", _failure_message(sp)
+                continue
+            walls[k] += sp.wall_time_s
+            for p in sp.pantographs:
+                for name, value in p.statistics.as_dict().items():
+                    row[stat_column(name, sp.speed_km_h, p.index + 1)] = value
+                row[stat_column("en50119_pass", sp.speed_km_h, p.index + 1)] = bool(p.checks["en50119_pass"])
+            row[f"speed_over_wave_speed@{sp.speed_km_h:g}kmh"] = sp.pantographs[0].checks["speed_over_wave_speed"]
+    for k, row in enumerate(rows):
+        if "status" not in row:
+            bad = [c for c, v in row.items() if isinstance(v, float) and not math.isfinite(v)]
+            if bad:
+                row["status"], row["message"] = "failed", f"non-finite result in {bad[0]} (the run diverged)"
+            else:
+                row["status"], row["message"] = "ok", ""
+        row["wall_time_s"] = walls[k] if walls[k] else (time.perf_counter() - t0) / len(specs)
+    return rows
+
+
+def execute(spec: RunSpec) -> dict[str, Any]:
+    """Run one spec on its own (no batching); never raises."""
+    return execute_many([spec], max_batch=1)[0]
+
+
+def plan_batches(specs: list[RunSpec], n_jobs: int, batch: int | None) -> list[list[RunSpec]]:
+    """Split specs into the batches the workers run.
+
+    Specs whose design points can share a batch (same mesh, speeds, time step, integrator,
+    train) are grouped; each group is cut into batches of ``batch`` runs, or, by default, into
+    batches of at most 8 (one lane group of the solver: wider batches gain no more throughput on
+    this machine) sized so that every worker gets an equal share.
+    """
+    groups: dict[Any, list[RunSpec]] = {}
+    for s in specs:
+        groups.setdefault(_spec_key(s), []).append(s)
+    out: list[list[RunSpec]] = []
+    for members in groups.values():
+        n = len(members)
+        if batch is not None:
+            size = max(1, batch)
+            out += [members[i:i + size] for i in range(0, n, size)]
+            continue
+        size = max(1, min(8, math.ceil(n / n_jobs)))
+        count = math.ceil(n / size)
+        if count > n_jobs:
+            count = n_jobs * math.ceil(count / n_jobs)
+        bounds = [round(i * n / count) for i in range(count + 1)]
+        out += [members[a:b] for a, b in itertools.pairwise(bounds) if b > a]
+    return out
+
+
+def _spec_key(spec: RunSpec) -> Any:
+    """The batch key of a spec's design points, from its resolved config (None: not valid, the
+    run fails on its own)."""
+    try:
+        from pantocli.simulation import batch_key
+
+        cfg = _validated(spec)
+    except Exception:
+        return ("invalid", spec.run_id)
+    return (spec.solver, tuple(batch_key(cfg, v) for v in spec.speeds_km_h))
 
 
 @dataclass
@@ -98,12 +189,15 @@ class Runner:
     backend : "loky" (local processes) or "dask" (joblib's dask backend, needs ``scheduler``).
     scheduler : address of a Dask scheduler, e.g. tcp://host:8786.
     quiet : no progress bar (it is also off when stderr is not a terminal).
+    batch : runs per batch of the fast solver (None: chosen from the run count and the jobs;
+        1: one run at a time).
     """
 
     jobs: int | None = None
     backend: str = "loky"
     scheduler: str | None = None
     quiet: bool = False
+    batch: int | None = None
 
     @property
     def n_jobs(self) -> int:
@@ -140,17 +234,19 @@ class Runner:
         client, ctx = self._context()
         try:
             with ctx:
+                batches = plan_batches(specs, self.n_jobs, self.batch)
                 if self.n_jobs == 1 and self.backend == "loky":
-                    it: Iterable[dict[str, Any]] = (execute(s) for s in specs)
+                    it: Iterable[list[dict[str, Any]]] = (execute_many(b, self.batch) for b in batches)
                 else:
                     it = Parallel(n_jobs=self.n_jobs, return_as="generator_unordered")(
-                        delayed(execute)(s) for s in specs)
-                for row in it:
-                    rows[row["run_id"]] = row
-                    failures += row["status"] != "ok"
-                    if on_result:
-                        on_result(row)
-                    bar.update(1)
+                        delayed(execute_many)(b, self.batch) for b in batches)
+                for done in it:
+                    for row in done:
+                        rows[row["run_id"]] = row
+                        failures += row["status"] != "ok"
+                        if on_result:
+                            on_result(row)
+                        bar.update(1)
                     bar.set_postfix(failed=failures)
         finally:
             bar.close()

@@ -1,0 +1,137 @@
+"""Every lane of a batch gives the single run of the same design point.
+
+The lanes of a batch run the same compiled stages as a single run (the batch of one), each with its
+own active set; only the order of a few operations differs (vector against scalar code), so a lane
+must equal its single run to round-off. The bound is the issue's, 1e-9 relative to the largest
+contact force (seen: 0, the lanes agree bit for bit on these cases).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from pantocli.config.loader import load_config
+from pantocli.errors import ConvergenceError
+from pantocli.model.pantograph import chain_matrix
+from pantocli.model.system import build_system
+from pantocli.solve.fast import simulate_batch, simulate_fast
+from pantocli.solve.reference import simulate_reference
+
+REL = 1e-9
+
+# loss of contact and slack droppers: 400 km/h with a high static force on the short line
+HARD = {"run.speeds_km_h": [400.0], "pantograph.static_force_N": 200.0}
+
+CASES = {
+    "loss_and_slack": HARD,
+    "hht": {**HARD, "run.integrator": "hht", "run.hht_alpha": 0.1},
+    "two_pantographs": {**HARD, "train.pantograph_offsets_m": [0.0, 60.0]},
+}
+
+PANTOGRAPH_VARIANTS = [
+    {},
+    {"pantograph.masses_kg[0]": 5.0},
+    {"pantograph.stiffnesses_N_m[0]": 6000.0, "pantograph.dampings_Ns_m[1]": 40.0},
+    {"pantograph.static_force_N": 150.0},
+    {"run.contact_stiffness_N_m": 80_000.0},
+    {"pantograph.aerodynamic.a_N_s2_m2": 0.004},
+    {"pantograph.masses_kg[1]": 20.0, "pantograph.static_force_N": 230.0},
+    {"pantograph.masses_kg[0]": 9.0},
+    {"pantograph.dampings_Ns_m[0]": 30.0},
+]
+
+CATENARY_VARIANTS = [
+    {},
+    {"catenary.contact_wire.tension_N": 22_000.0},
+    {"catenary.messenger_wire.tension_N": 14_000.0, "catenary.dropper_stiffness_N_m": 50_000.0},
+    {"catenary.steady_arm.stiffness_N_m": 600.0},
+    {"catenary.contact_wire.line_density_kg_m": 1.2, "pantograph.masses_kg[0]": 6.0},
+    {"run.rayleigh_mass_1_s": 0.02},
+]
+
+
+def _systems(tiny_path, case, variants):
+    out = []
+    for v in variants:
+        cfg = load_config(tiny_path, {**CASES[case], **v})
+        out.append(build_system(cfg, cfg.run.speeds_km_h[0]))
+    return out
+
+
+def _assert_lane_equals_single(lane, single):
+    scale = np.max(np.abs(single.contact_force_N))
+    assert np.max(np.abs(lane.contact_force_N - single.contact_force_N)) <= REL * scale
+    assert np.allclose(lane.head_displacement_m, single.head_displacement_m, rtol=0, atol=1e-12)
+    assert np.allclose(lane.support_height_m, single.support_height_m, rtol=0, atol=1e-12)
+    assert lane.active_set_iterations == single.active_set_iterations
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_pantograph_lanes_equal_single_runs(tiny_path, case):
+    systems = _systems(tiny_path, case, PANTOGRAPH_VARIANTS)    # 9 lanes: two groups of 8
+    lanes = simulate_batch(systems)
+    for sys_, lane in zip(systems, lanes, strict=True):
+        _assert_lane_equals_single(lane, simulate_fast(sys_))
+    # the lanes really differ, and the active set changed during the runs
+    assert np.max(np.abs(lanes[1].contact_force_N - lanes[0].contact_force_N)) > 1.0
+    assert np.mean(lanes[0].contact_force_N == 0.0) > 0.005
+
+
+@pytest.mark.parametrize("case", ["loss_and_slack", "hht"])
+def test_catenary_lanes_carry_their_own_factors(tiny_path, case):
+    systems = _systems(tiny_path, case, CATENARY_VARIANTS)
+    lanes = simulate_batch(systems)
+    for sys_, lane in zip(systems, lanes, strict=True):
+        _assert_lane_equals_single(lane, simulate_fast(sys_))
+    assert np.max(np.abs(lanes[1].contact_force_N - lanes[0].contact_force_N)) > 1.0
+
+
+def test_lanes_with_different_active_set_passes(tiny_path):
+    """Lanes that need different numbers of active-set passes leave each other alone."""
+    systems = _systems(tiny_path, "loss_and_slack", [{}, {"pantograph.static_force_N": 90.0},
+                                                      {"pantograph.static_force_N": 300.0}])
+    lanes = simulate_batch(systems)
+    iters = [lane.active_set_iterations for lane in lanes]
+    assert len(set(iters)) == 3
+    for sys_, lane in zip(systems, lanes, strict=True):
+        _assert_lane_equals_single(lane, simulate_fast(sys_))
+
+
+def test_a_diverging_lane_fails_alone(tiny_path):
+    """A pantograph with strongly negative frame damping (an unstable design the config schema
+    refuses, built here on the model) blows up; its lane is an error, the others are exact."""
+    good = _systems(tiny_path, "loss_and_slack", [{}, {"pantograph.masses_kg[0]": 5.0}])
+    bad = dataclasses.replace(good[0], pan=dataclasses.replace(good[0].pan, C=chain_matrix([10.0, -2e4])))
+    lanes = simulate_batch([good[0], bad, good[1]])
+    assert isinstance(lanes[1], ConvergenceError)
+    assert "diverged" in str(lanes[1])
+    for sys_, lane in ((good[0], lanes[0]), (good[1], lanes[2])):
+        assert np.array_equal(lane.contact_force_N, simulate_fast(sys_).contact_force_N)
+
+
+def test_a_lane_without_static_start_fails_alone(tiny_path):
+    good = _systems(tiny_path, "loss_and_slack", [{}])[0]
+    bad = dataclasses.replace(good, contact_stiffness_N_m=-1e5)   # no consistent contact state
+    lanes = simulate_batch([bad, good])
+    assert isinstance(lanes[0], ConvergenceError)
+    assert np.array_equal(lanes[1].contact_force_N, simulate_fast(good).contact_force_N)
+
+
+def test_batch_agrees_with_reference(tiny_path):
+    """The reference solver (plain SciPy) against a lane of a catenary-variant batch (1e-6, as for
+    the single run: both solve the same equations exactly per step)."""
+    systems = _systems(tiny_path, "hht", CATENARY_VARIANTS[:3])
+    lanes = simulate_batch(systems)
+    ref = simulate_reference(systems[2])
+    scale = np.max(np.abs(ref.contact_force_N))
+    assert np.max(np.abs(lanes[2].contact_force_N - ref.contact_force_N)) <= 1e-6 * scale
+
+
+def test_incompatible_lanes_are_refused(tiny_path):
+    a = _systems(tiny_path, "loss_and_slack", [{}])[0]
+    cfg = load_config(tiny_path, {**HARD, "run.speeds_km_h": [300.0]})
+    with pytest.raises(ValueError, match="another batch"):
+        simulate_batch([a, build_system(cfg, 300.0)])
