@@ -255,8 +255,9 @@ def _report(ctx, step, result) -> None:
         echo(f"{o['response']} = {o['f']:.4f} ({o['nfev']} evaluations, {o['generations']} generations, "
              f"{'converged' if o['success'] else 'not converged'}: {o['message']})")
         for v in o.get("verification", []):
+            pred = f"predicted {v['optimum_predicted']:.3f} / " if v.get("optimum_predicted") is not None else ""
             echo(f"  {v['response']}: original simulated {v.get('original_simulated', float('nan')):.3f}, "
-                 f"optimum predicted {v['optimum_predicted']:.3f} / simulated {v.get('optimum_simulated', float('nan')):.3f}")
+                 f"optimum {pred}simulated {v.get('optimum_simulated', float('nan')):.3f}")
     elif step.type == "sweep":
         t = result.table
         echo(_table(t, ["variant", "speed_km_h", "mean_contact_force_N", "std_contact_force_N",

@@ -84,11 +84,17 @@ class Report:
         md += "".join("| " + " | ".join(r) + " |\n" for r in rows)
         self.blocks_md.append(md)
 
-    def figure(self, fig, name: str, caption: str) -> None:
-        png = figure_bytes(fig, "png")
-        import matplotlib.pyplot as plt
+    def figure(self, make, name: str, caption: str, reuse: Path | None = None) -> None:
+        """Embed a figure: ``make()`` draws it, unless ``reuse`` names a PNG that `panto plot`
+        drew from the same data (newer than every table and JSON file beside it)."""
+        if reuse is not None and _fresh(reuse):
+            png = reuse.read_bytes()
+        else:
+            import matplotlib.pyplot as plt
 
-        plt.close(fig)
+            fig = make()
+            png = figure_bytes(fig, "png")
+            plt.close(fig)
         self.images[f"{name}.png"] = png
         b64 = base64.b64encode(png).decode()
         self.blocks_html.append(f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{b64}">'
@@ -102,6 +108,22 @@ class Report:
 
     def markdown(self) -> str:
         return f"# {self.title}\n\n" + "\n".join(self.blocks_md)
+
+
+def _fresh(png: Path) -> bool:
+    """True when ``png`` exists and is newer than the data files of its folder."""
+    if not png.is_file():
+        return False
+    data = [p.stat().st_mtime for p in png.parent.iterdir() if p.suffix in (".csv", ".json")]
+    return png.stat().st_mtime >= max(data, default=0.0)
+
+
+def _plotted_optimum(folder: Path, model: dict[str, Any]) -> dict[str, float] | None:
+    """The optimum `panto plot` marks on this surface's figures (see plot.folder)."""
+    from pantocli.plot.folder import _optimum_near
+
+    opt = _optimum_near(folder)
+    return opt if opt and set(opt) == set(model["factors"]) else None
 
 
 def _read_json(p: Path) -> Any:
@@ -170,7 +192,8 @@ def build_report(folder: Path) -> Report:
             for resp in eff["response"].unique():
                 t = eff[(eff["response"] == resp) & (eff["factor"] != "intercept")].sort_values("rank")
                 r.table(t[["rank", "factor", "coef_coded", "effect", "coef_physical"]], f"main effects on {resp}, ranked")
-                r.figure(figures.pareto_figure(eff, resp), f"{name}_pareto_{resp}", f"Pareto chart of the effects on {resp}")
+                r.figure(lambda eff=eff, resp=resp: figures.pareto_figure(eff, resp), f"{name}_pareto_{resp}",
+                         f"Pareto chart of the effects on {resp}", d / f"pareto_{resp}.png")
         if (d / "rsm.json").is_file():
             models = _read_json(d / "rsm.json")["models"]
             fit = pd.read_csv(d / "fit.csv")
@@ -185,10 +208,12 @@ def build_report(folder: Path) -> Report:
                 r.table(coef[coef["response"] == resp].drop(columns=["response"]), f"coefficients of {resp}")
                 x = opt if opt and set(opt) == set(model["factors"]) else None
                 at = np.array([x[n] for n in model["factors"]]) if x else None
-                r.figure(figures.main_effects_figure(model, at), f"{name}_main_{resp}", f"main effects of {resp}")
-                r.figure(figures.contour_figure(model, x), f"{name}_contours_{resp}", f"contours of {resp}")
-                r.figure(figures.predicted_vs_simulated_figure(fit, resp), f"{name}_pvs_{resp}",
-                         f"{resp}: predicted against simulated for the design runs")
+                r.figure(lambda model=model, at=at: figures.main_effects_figure(model, at), f"{name}_main_{resp}",
+                         f"main effects of {resp}", d / f"main_effects_{resp}.png" if x == _plotted_optimum(d, model) else None)
+                r.figure(lambda model=model, x=x: figures.contour_figure(model, x), f"{name}_contours_{resp}",
+                         f"contours of {resp}", d / f"contours_{resp}.png" if x == _plotted_optimum(d, model) else None)
+                r.figure(lambda fit=fit, resp=resp: figures.predicted_vs_simulated_figure(fit, resp), f"{name}_pvs_{resp}",
+                         f"{resp}: predicted against simulated for the design runs", d / f"predicted_vs_simulated_{resp}.png")
         if (d / "optimum.json").is_file():
             o = _read_json(d / "optimum.json")
             rows = [{"factor": k, "original": o["original"].get(k), "optimum": v} for k, v in o["x"].items()]
@@ -198,8 +223,8 @@ def build_report(folder: Path) -> Report:
             if o.get("verification"):
                 r.table(pd.DataFrame(o["verification"]), "verification: predicted beside simulated")
             if (d / "history.csv").is_file():
-                r.figure(figures.de_history_figure(pd.read_csv(d / "history.csv"), o["response"]), f"{name}_history",
-                         "best value per generation")
+                r.figure(lambda o=o, d=d: figures.de_history_figure(pd.read_csv(d / "history.csv"), o["response"]),
+                         f"{name}_history", "best value per generation", d / "de_history.png")
         if (d / "sweep.csv").is_file():
             sw = pd.read_csv(d / "sweep.csv")
             adm = _read_json(d / "sweep.json")["highest_admissible_speed_km_h"]
@@ -208,7 +233,8 @@ def build_report(folder: Path) -> Report:
                     "speed sweep with the EN 50119 verdict")
             r.table(pd.DataFrame([{"variant": k, "highest admissible speed [km/h]": "none" if v is None else v}
                                   for k, v in adm.items()]), "highest admissible speed (EN 50119)")
-            r.figure(figures.sweep_figure(sw), f"{name}_sweep", "sigma and Fm +/- 3 sigma against speed")
+            r.figure(lambda sw=sw: figures.sweep_figure(sw), f"{name}_sweep", "sigma and Fm +/- 3 sigma against speed",
+                     d / "sweep.png")
         r.para(f"Step ran {m['started']} to {m['ended']} with {m['jobs']} job(s).")
     r.heading("Provenance")
     prov = {k: first[k] for k in ("tool", "version", "python", "study_file", "study_sha256", "base_config_file",

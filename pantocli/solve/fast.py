@@ -34,15 +34,17 @@ BW = kn.BAND
 _ONE = LaneWidth(1)
 
 
-LANES = 8   # lanes per group of a batch: two AVX vectors of 4, two independent chains per sweep
+LANES = 8   # lanes per group of a big batch: two AVX vectors of 4, two independent chains per sweep
 
 
 def lane_layout(n_lanes: int) -> tuple[int, int]:
-    """Groups G and lanes per group L of a batch: a single run is one scalar lane (L = 1); a batch
-    goes in groups of 8 lanes, the last one padded with copies of the first lane. (One width for
-    every batch keeps the compiled versions to three: single, batch, batch with per-lane factors.)"""
-    if n_lanes == 1:
-        return 1, 1
+    """Groups G and lanes per group L of a batch: a single run is one scalar lane (L = 1); 2, 3-4
+    and 5-8 lanes take one vector of 2 or 4, or a pair of 4-vectors; more go in groups of 8, the
+    last one padded with copies of the first lane."""
+    if n_lanes <= 2:
+        return 1, n_lanes
+    if n_lanes <= 4:
+        return 1, 4
     return -(-n_lanes // LANES), LANES
 
 

@@ -67,11 +67,19 @@ class SurfaceObjective:
     constraints: tuple[tuple[str, float | None, float | None], ...] = ()
     penalty: float = 1e3
 
+    vectorized = True   # also takes a whole population, x of shape (k, S) as scipy sends it
+
     def values(self, x: NDArray[np.float64]) -> dict[str, float]:
         return {k: float(s.predict(np.asarray(x))) for k, s in self.surfaces.items()}
 
-    def __call__(self, x: NDArray[np.float64]) -> float:
-        return penalised(self.values(x), self.response, self.minimise, list(self.constraints), self.penalty)
+    def __call__(self, x: NDArray[np.float64]) -> float | NDArray[np.float64]:
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1:
+            return penalised(self.values(x), self.response, self.minimise, list(self.constraints), self.penalty)
+        pts = x.T
+        vals = {k: s.predict(pts) for k, s in self.surfaces.items()}
+        return np.array([penalised({k: float(v[i]) for k, v in vals.items()}, self.response, self.minimise,
+                                   list(self.constraints), self.penalty) for i in range(pts.shape[0])])
 
 
 def minimise(objective: Callable[[NDArray[np.float64]], float], bounds: list[tuple[float, float]],
@@ -90,11 +98,19 @@ def minimise(objective: Callable[[NDArray[np.float64]], float], bounds: list[tup
     kwargs: dict[str, Any] = {}
     params = inspect.signature(differential_evolution).parameters
     kwargs["rng" if "rng" in params else "seed"] = settings.seed
+    points = [0]
+    func = objective
+    if workers == 1 and getattr(objective, "vectorized", False):
+        kwargs["vectorized"] = True     # one call per generation (same values: see ResponseSurface.predict)
+
+        def func(x):                    # scipy then counts calls; count the points evaluated
+            points[0] += 1 if np.ndim(x) == 1 else np.shape(x)[1]
+            return objective(x)
     res = differential_evolution(
-        objective, bounds, strategy=settings.strategy, maxiter=settings.maxiter, popsize=settings.popsize,
+        func, bounds, strategy=settings.strategy, maxiter=settings.maxiter, popsize=settings.popsize,
         tol=settings.tol, mutation=settings.mutation, recombination=settings.recombination,
         callback=callback, polish=settings.polish, updating="deferred", workers=workers, init="latinhypercube",
         **kwargs,
     )
-    return DEResult(x=np.asarray(res.x), fun=float(res.fun), nfev=int(res.nfev), nit=int(res.nit),
+    return DEResult(x=np.asarray(res.x), fun=float(res.fun), nfev=points[0] or int(res.nfev), nit=int(res.nit),
                     success=bool(res.success), message=str(res.message), history=history)

@@ -61,7 +61,8 @@ class ResponseSurface:
     def predict(self, x_physical: NDArray[np.float64]) -> NDArray[np.float64]:
         """Prediction at physical points, shape (n, k) or (k,)."""
         x = np.asarray(x_physical, dtype=float)
-        out = model_matrix(self.coded(np.atleast_2d(x))) @ np.asarray(self.coef_coded)
+        # a row-wise sum, not a matrix product: a point predicts the same bits alone or in a batch
+        out = (model_matrix(self.coded(np.atleast_2d(x))) * np.asarray(self.coef_coded)).sum(axis=1)
         return out if x.ndim == 2 else out[0]
 
     def to_dict(self) -> dict[str, Any]:

@@ -144,25 +144,26 @@ def plan_batches(specs: list[RunSpec], n_jobs: int, batch: int | None) -> list[l
     """Split specs into the batches the workers run.
 
     Specs whose design points can share a batch (same mesh, speeds, time step, integrator,
-    train) are grouped; each group is cut into batches of ``batch`` runs, or, by default, into
-    batches of at most 8 (one lane group of the solver: wider batches gain no more throughput on
-    this machine) sized so that every worker gets an equal share.
+    train) are grouped. With ``batch`` given, each group is cut into batches of that many runs.
+    By default a group gets enough batches to keep every worker busy, each of at most 8 runs (one
+    lane group of the solver: wider batches gain no more throughput on this machine), with equal
+    sizes, and for a lone group a number of batches that fills whole rounds of the workers.
     """
     groups: dict[Any, list[RunSpec]] = {}
     for s in specs:
         groups.setdefault(_spec_key(s), []).append(s)
+    total = len(specs)
     out: list[list[RunSpec]] = []
     for members in groups.values():
         n = len(members)
         if batch is not None:
-            size = max(1, batch)
-            out += [members[i:i + size] for i in range(0, n, size)]
+            out += [members[i:i + batch] for i in range(0, n, batch)]
             continue
-        size = max(1, min(8, math.ceil(n / n_jobs)))
-        count = math.ceil(n / size)
-        if count > n_jobs:
-            count = n_jobs * math.ceil(count / n_jobs)
-        bounds = [round(i * n / count) for i in range(count + 1)]
+        parts = max(math.ceil(n / 8), round(n_jobs * n / total))
+        if len(groups) == 1 and parts > n_jobs:
+            parts = n_jobs * math.ceil(parts / n_jobs)
+        parts = max(1, min(parts, n))
+        bounds = [round(i * n / parts) for i in range(parts + 1)]
         out += [members[a:b] for a, b in itertools.pairwise(bounds) if b > a]
     return out
 

@@ -368,6 +368,20 @@ def optimise_step(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | 
             ver.append(row)
         write_table(folder / "verification.csv", ver)
         optimum["verification"] = ver
+    if step.objective == "simulator":
+        # the optimum is a simulated point already; simulate the original beside it
+        orig = _spec(ctx, "original", {n: ctx.study.levels[n][1] for n in names}, _speeds(responses))
+        if orig.input_hash not in table.known_hashes():
+            ctx.runner.run([orig], on_result=lambda row: table.add(add_responses(row, responses)),
+                           label=f"{step.folder} original")
+        by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
+        best = by_hash.get(sim.spec(res.x, "best").input_hash, {})
+        first = by_hash.get(orig.input_hash, {})
+        ver = [{"response": r.name, "original_simulated": first.get(r.name, float("nan")),
+                "optimum_simulated": best.get(r.name, float("nan"))} for r in responses]
+        write_table(folder / "verification.csv", ver)
+        optimum["verification"] = ver
+        optimum["fe_runs"] = len(table.rows)
     write_json(folder / "optimum.json", optimum)
     write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
     return OptimiseOutcome(folder=folder, factors=names, result=res, optimum=optimum)

@@ -1,0 +1,107 @@
+"""Benchmark: batched design points on the seed case, against the single run, in one process.
+
+Prints, on one core: the single run (the batch of one); batches of 4, 8 and 16 pantograph variants
+(masses, stiffnesses, dampings and static force scattered +/- 10 %: they share the catenary's
+factorisation); a batch of 8 catenary variants (tensions and dropper stiffness: every lane its own
+factors). For each: the time loop and the whole solve (factorisation, static starts, loop),
+microseconds per variant-step, and the throughput ratio against the single run measured here.
+Then the peak resident memory of a process that runs one batch of 16 (a fresh subprocess per
+figure, so the peak is that batch's).
+
+    python benchmarks/bench_batch.py
+
+Not a test: nothing here asserts on time.
+"""
+
+from __future__ import annotations
+
+import os
+
+for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ[var] = "1"
+
+import argparse  # noqa: E402
+import resource  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from pantocli.config.loader import load_config  # noqa: E402
+from pantocli.model.catenary import build_catenary  # noqa: E402
+from pantocli.model.system import build_system  # noqa: E402
+from pantocli.solve.fast import simulate_batch  # noqa: E402
+
+SPEED = 305.0
+PANTOGRAPH = {"pantograph.masses_kg[0]": 6.0, "pantograph.masses_kg[1]": 12.0, "pantograph.masses_kg[2]": 10.0,
+              "pantograph.stiffnesses_N_m[0]": 12340.0, "pantograph.dampings_Ns_m[2]": 64.9,
+              "pantograph.static_force_N": 145.0}
+CATENARY = {"catenary.contact_wire.tension_N": 20000.0, "catenary.messenger_wire.tension_N": 14000.0,
+            "catenary.dropper_stiffness_N_m": 1e5}
+
+
+def variants(cfg, kind: str, n: int, seed: int = 1):
+    rng = np.random.default_rng(seed)
+    base = PANTOGRAPH if kind == "pantograph" else CATENARY
+    cat = build_catenary(cfg.catenary, cfg.run) if kind == "pantograph" else None
+    out = []
+    for _ in range(n):
+        c = cfg.updated({k: v * (1 + 0.1 * rng.uniform(-1, 1)) for k, v in base.items()})
+        out.append(build_system(c, SPEED, cat))
+    return out
+
+
+def timed(systems, repeat: int):
+    best_loop = best_total = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = simulate_batch(systems)
+        best_total = min(best_total, time.perf_counter() - t0)
+        best_loop = min(best_loop, res[0].loop_time_s * len(systems))
+    return best_loop, best_total, res
+
+
+def memory(n: int) -> None:
+    cfg = load_config(ROOT / "configs" / "s50-1-305.yaml")
+    systems = variants(cfg, "pantograph", n)
+    simulate_batch(systems)
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)   # kB on Linux
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--memory", type=int, default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    if args.memory is not None:
+        memory(args.memory)
+        return
+    cfg = load_config(ROOT / "configs" / "s50-1-305.yaml")
+    single = variants(cfg, "pantograph", 1)
+    simulate_batch(single)  # compile or load the numba cache
+    loop1, total1, res = timed(single, 3)
+    steps = len(res[0].t_s) - 1
+    print(f"seed case: {single[0].n} unknowns, {steps} steps, one core")
+    print(f"{'':28s}{'loop [s]':>9s}{'solve [s]':>10s}{'us/variant-step':>17s}{'loop ratio':>12s}{'solve ratio':>12s}")
+    print(f"{'single run':28s}{loop1:9.3f}{total1:10.3f}{loop1 / steps * 1e6:17.1f}{1.0:11.2f}x{1.0:11.2f}x")
+    for kind, sizes in (("pantograph", (4, 8, 16)), ("catenary", (8,))):
+        for n in sizes:
+            systems = variants(cfg, kind, n)
+            simulate_batch(systems)
+            loop, total, _ = timed(systems, 2)
+            print(f"{f'{n:2d} {kind} variants':28s}{loop:9.3f}{total:10.3f}{loop / n / steps * 1e6:17.1f}"
+                  f"{loop1 * n / loop:11.2f}x{total1 * n / total:11.2f}x")
+    for n in (1, 16):
+        out = subprocess.run([sys.executable, __file__, "--memory", str(n)], capture_output=True, text=True, check=True)
+        print(f"peak resident memory, a process running {n:2d} pantograph variant(s): "
+              f"{int(out.stdout.split()[-1]) / 1024:7.1f} MiB")
+
+
+if __name__ == "__main__":
+    main()
