@@ -41,7 +41,7 @@ def write_manifest(folder: Path, study, step: str, seed: int, jobs: int, started
 
 
 class RunsTable:
-    """runs.csv of a step: rows in design order, rewritten atomically as each run finishes."""
+    """runs.csv of a step: rows in design order, rewritten atomically as each batch of runs ends."""
 
     def __init__(self, path: Path, order: list[str] | None, resume: bool):
         """``order``: the run ids in design order; None keeps every recorded row in file order."""
@@ -62,8 +62,11 @@ class RunsTable:
     def known_hashes(self) -> set[str]:
         return {str(r["input_hash"]) for r in self.rows.values()}
 
-    def add(self, row: dict[str, Any]) -> None:
-        self.rows[row["run_id"]] = row
+    def add(self, rows: list[dict[str, Any]]) -> None:
+        """Record the rows of a finished batch and rewrite the file (once per batch: rewriting it
+        per row made a 1,500-run study quadratic in its run count)."""
+        for row in rows:
+            self.rows[row["run_id"]] = row
         self.write()
 
     def frame(self) -> pd.DataFrame:

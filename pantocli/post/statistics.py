@@ -3,7 +3,8 @@
 Filter: a Butterworth low-pass of order ``filter_order`` (the order of the analogue prototype, as
 ``scipy.signal.butter`` takes it) applied forward and backward (``sosfiltfilt``): zero phase, and a
 magnitude response that is the prototype's squared -- for order 6 a 12th-order roll-off, -6.02 dB
-at the cutoff. This is what MATLAB's ``filtfilt(butter(6, ...))`` does, as in the seed paper.
+at the cutoff. This is what MATLAB's ``filtfilt(butter(6, ...))`` does, as in the seed paper;
+:mod:`pantocli.post.filters` computes it as ``scipy.signal`` does, without its import cost.
 """
 
 from __future__ import annotations
@@ -13,9 +14,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import signal
 
 from pantocli.config.schema import SimulationConfig
+from pantocli.post.filters import butter_sos, sosfiltfilt
 from pantocli.solve.common import SimulationResult
 
 EN50119_MAX_N = 350.0
@@ -24,8 +25,7 @@ WAVE_SPEED_WARNING_RATIO = 0.7
 
 def lowpass(force_N: NDArray[np.float64], dt_s: float, cutoff_Hz: float, order: int) -> NDArray[np.float64]:
     """Zero-phase Butterworth low-pass along axis 0."""
-    sos = signal.butter(order, cutoff_Hz, btype="low", fs=1.0 / dt_s, output="sos")
-    return signal.sosfiltfilt(sos, force_N, axis=0)
+    return sosfiltfilt(butter_sos(order, cutoff_Hz, 1.0 / dt_s), force_N)
 
 
 @dataclass(frozen=True)

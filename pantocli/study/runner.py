@@ -182,7 +182,8 @@ def _spec_key(spec: RunSpec) -> Any:
 
 @dataclass
 class Runner:
-    """Executes runs in parallel and hands each row to ``on_result`` as soon as it finishes.
+    """Executes runs in parallel, in batches, and hands the rows of each batch to ``on_result`` as
+    soon as the batch finishes.
 
     Parameters
     ----------
@@ -220,7 +221,7 @@ class Runner:
             raise ConfigError(f"--backend: '{self.backend}' is not known (allowed: loky, dask)")
         return None, joblib.parallel_config(backend="loky", inner_max_num_threads=1)
 
-    def run(self, specs: list[RunSpec], on_result: Callable[[dict[str, Any]], None] | None = None,
+    def run(self, specs: list[RunSpec], on_result: Callable[[list[dict[str, Any]]], None] | None = None,
             label: str = "runs") -> list[dict[str, Any]]:
         """Run every spec; rows come back in the order of ``specs``."""
         from joblib import Parallel, delayed
@@ -245,9 +246,9 @@ class Runner:
                     for row in done:
                         rows[row["run_id"]] = row
                         failures += row["status"] != "ok"
-                        if on_result:
-                            on_result(row)
-                        bar.update(1)
+                    if on_result:
+                        on_result(done)
+                    bar.update(len(done))
                     bar.set_postfix(failed=failures)
         finally:
             bar.close()

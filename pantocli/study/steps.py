@@ -88,7 +88,7 @@ def run_specs(ctx: StudyContext, folder: Path, specs: list[RunSpec], responses: 
         table.rows.pop(rid)          # recorded with other inputs: rerun
     if ctx.resume and len(todo) < len(specs):
         ctx.log(f"{label}: {len(specs) - len(todo)} of {len(specs)} runs already recorded, {len(todo)} to run")
-    ctx.runner.run(todo, on_result=lambda row: table.add(add_responses(row, responses)), label=label)
+    ctx.runner.run(todo, on_result=lambda rows: table.add([add_responses(r, responses) for r in rows]), label=label)
     table.write()
     df = table.frame()
     failed = df[df["status"] != "ok"] if len(df) else df
@@ -289,7 +289,8 @@ class SimulatorMap:
         # the same seed asks for the same trial vectors in the same order
         known = {str(r["input_hash"]): r for r in self.table.rows.values()}
         todo = [s for s in specs if s.input_hash not in known]
-        self.runner.run(todo, on_result=lambda r: self.table.add(add_responses(r, list(self.objective.responses))),
+        self.runner.run(todo, on_result=lambda rows: self.table.add([add_responses(r, list(self.objective.responses))
+                                                                    for r in rows]),
                         label="de generation")
         by_hash = {str(r["input_hash"]): r for r in self.table.rows.values()}
         return [self.objective.from_row(dict(by_hash[s.input_hash])) for s in specs]
@@ -372,7 +373,7 @@ def optimise_step(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | 
         # the optimum is a simulated point already; simulate the original beside it
         orig = _spec(ctx, "original", {n: ctx.study.levels[n][1] for n in names}, _speeds(responses))
         if orig.input_hash not in table.known_hashes():
-            ctx.runner.run([orig], on_result=lambda row: table.add(add_responses(row, responses)),
+            ctx.runner.run([orig], on_result=lambda rows: table.add([add_responses(r, responses) for r in rows]),
                            label=f"{step.folder} original")
         by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
         best = by_hash.get(sim.spec(res.x, "best").input_hash, {})

@@ -35,3 +35,31 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path):
     assert not target.exists() and list(tmp_path.iterdir()) == []
     atomic_write(target, lambda fh: fh.write("a,b\n"))
     assert target.read_text() == "a,b\n"
+
+
+def test_filter_equals_scipy_signal():
+    """post.filters computes what scipy.signal.butter + sosfiltfilt compute (same method): the
+    sections and the filtered signal agree to round-off (1e-11 relative; seen 2e-13), for even
+    and odd orders and cutoffs near and far from Nyquist."""
+    from scipy import signal
+
+    from pantocli.post.filters import butter_sos, sosfiltfilt
+
+    x = np.random.default_rng(0).normal(size=(3000, 2)).cumsum(axis=0)
+    for order in range(1, 13):
+        for cutoff, fs in ((20.0, 1000.0), (5.0, 100.0), (20.0, 50.0)):
+            ref = signal.butter(order, cutoff, fs=fs, output="sos")
+            sos = butter_sos(order, cutoff, fs)
+            assert sos.shape == ref.shape
+            assert np.max(np.abs(sos - ref)) <= 1e-11 * np.max(np.abs(ref))
+            y, yr = sosfiltfilt(sos, x), signal.sosfiltfilt(ref, x, axis=0)
+            assert np.max(np.abs(y - yr)) <= 1e-11 * np.max(np.abs(yr))
+
+
+def test_filter_refuses_a_cutoff_above_nyquist_and_short_signals():
+    from pantocli.post.filters import butter_sos, sosfiltfilt
+
+    with pytest.raises(ValueError, match="Nyquist"):
+        butter_sos(6, 600.0, 1000.0)
+    with pytest.raises(ValueError, match="samples"):
+        sosfiltfilt(butter_sos(6, 20.0, 1000.0), np.ones(15))
