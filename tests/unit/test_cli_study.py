@@ -219,9 +219,14 @@ def test_de_on_the_simulator_same_seed_serial_or_parallel(tiny_study, tmp_path):
         assert res.exit_code == 0, res.output
         opts[jobs] = json.loads((tmp_path / jobs / "de" / "optimum.json").read_text())
         runs = pd.read_csv(tmp_path / jobs / "de" / "runs.csv")
-        assert len(runs) == opts[jobs]["nfev"] and (runs["status"] == "ok").all()
+        trials = runs[runs["run_id"].str.startswith("de-")]
+        assert len(trials) == opts[jobs]["nfev"] and (runs["status"] == "ok").all()
+        # the original design is simulated beside the optimum (verification.csv)
+        assert list(runs["run_id"]).count("original") == 1 and opts[jobs]["fe_runs"] == len(runs)
+        ver = {v["response"]: v for v in opts[jobs]["verification"]}
+        assert ver["sigma"]["optimum_simulated"] == pytest.approx(opts[jobs]["f"])
         assert 70.0 <= opts[jobs]["x"]["C2"] <= 110.0
-        assert runs["sigma"].min() == pytest.approx(opts[jobs]["f"])
+        assert trials["sigma"].min() == pytest.approx(opts[jobs]["f"])
     assert opts["1"]["x"] == opts["2"]["x"] and opts["1"]["f"] == opts["2"]["f"]
 
 
