@@ -5,8 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
-
 from pantocli.io.writers import sha256_file, versions, write_csv, write_json
 from pantocli.simulation import SimulationOutcome, SpeedOutcome, stagger_m
 
@@ -14,7 +12,7 @@ TIME_HISTORY_COLUMNS = ("time_s", "position_m", "contact_force_N", "contact_forc
                         "head_displacement_m", "lateral_position_m")
 
 
-def time_history_frame(outcome: SimulationOutcome, sp: SpeedOutcome) -> pd.DataFrame:
+def time_history_frame(outcome: SimulationOutcome, sp: SpeedOutcome) -> dict[str, Any]:
     """One row per step; with several pantographs every column but time gets a suffix _p1, _p2, ..."""
     res = sp.result
     n_pan = res.position_m.shape[1]
@@ -26,7 +24,7 @@ def time_history_frame(outcome: SimulationOutcome, sp: SpeedOutcome) -> pd.DataF
         cols[f"contact_force_filtered_N{sfx}"] = sp.filtered_N[:, p]
         cols[f"head_displacement_m{sfx}"] = res.head_displacement_m[:, p]
         cols[f"lateral_position_m{sfx}"] = stagger_m(outcome.config, res.position_m[:, p])
-    return pd.DataFrame(cols)
+    return cols
 
 
 def time_history_name(outcome: SimulationOutcome, speed_km_h: float, stem: str = "time_history") -> str:
@@ -35,13 +33,13 @@ def time_history_name(outcome: SimulationOutcome, speed_km_h: float, stem: str =
     return f"{stem}_{speed_km_h:g}kmh.csv"
 
 
-def support_uplift_frame(sp: SpeedOutcome) -> pd.DataFrame:
+def support_uplift_frame(sp: SpeedOutcome) -> dict[str, Any]:
     """Contact-wire rise above its static position at every steady arm (anchors left out) [mm]."""
     res = sp.result
     cols: dict[str, Any] = {"time_s": res.t_s}
     for j, x in enumerate(res.support_x_m[1:-1], start=1):
         cols[f"uplift_mm_at_{x:g}m"] = (res.support_height_m[:, j] - res.support_height_m[0, j]) * 1e3
-    return pd.DataFrame(cols)
+    return cols
 
 
 def summary_dict(outcome: SimulationOutcome, config_path: Path | str | None) -> dict[str, Any]:

@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
-import pandas as pd
 
 from pantocli import __version__
 
@@ -72,7 +71,20 @@ def write_json(path: Path | str, data: Any) -> Path:
     return atomic_write(path, lambda fh: json.dump(data, fh, indent=2, default=_json_default, allow_nan=True))
 
 
-def write_csv(path: Path | str, frame: pd.DataFrame) -> Path:
+def columns_csv(columns: dict[str, Any]) -> str:
+    """CSV text of equal-length numeric columns (``%.9g``, as the DataFrame writer): the time
+    histories are written this way, without importing pandas (0.14 s of a `panto simulate`)."""
+    names = list(columns)
+    table = np.column_stack([np.asarray(c, dtype=float) for c in columns.values()])
+    row = ",".join(["%.9g"] * len(names)) + "\n"
+    return ",".join(names) + "\n" + "".join([row % tuple(r) for r in table.tolist()])
+
+
+def write_csv(path: Path | str, frame: Any) -> Path:
+    """Write a DataFrame, or a mapping of equal-length numeric columns, as CSV."""
+    if isinstance(frame, dict):
+        text = columns_csv(frame)
+        return atomic_write(path, lambda fh: fh.write(text))
     return atomic_write(path, lambda fh: frame.to_csv(fh, index=False, float_format="%.9g"))
 
 
