@@ -33,26 +33,72 @@ def _handle_errors(fn):
         debug = bool(ctx.find_root().params.get("debug"))
         try:
             return fn(*args, **kwargs)
+        except BrokenPipeError:
+            _quiet_stdout()
+            ctx.exit(0)
         except PantoError as exc:
             if debug:
                 raise
             for line in str(exc).splitlines():
-                click.echo(f"error: {line}", err=True)
+                click.echo(f"error: {_short(line)}", err=True)
             ctx.exit(exc.exit_code)
         except (OSError, ValueError) as exc:
             if debug:
                 raise
-            click.echo(f"error: {exc}", err=True)
+            click.echo(f"error: {_short(str(exc))}", err=True)
             ctx.exit(1)
         except (click.exceptions.Exit, click.ClickException, KeyboardInterrupt, SystemExit):
             raise
         except Exception as exc:
             if debug:
                 raise
-            click.echo(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)", err=True)
+            click.echo(f"internal error: {type(exc).__name__}: {_short(str(exc))} (run with --debug for the "
+                       "traceback)", err=True)
             ctx.exit(1)
 
     return wrapper
+
+
+def _quiet_stdout() -> None:
+    """The reader of our output went away (``panto ... | head``): stop writing to it, quietly."""
+    import os
+
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+
+
+def _short(line: str, n: int = 1000) -> str:
+    """One error line, cut short: an error never floods a terminal or a CI log."""
+    return line if len(line) <= n else line[: n - 3] + "..."
+
+
+def entry() -> None:
+    """The ``panto`` console script: the click group, plus what a well-behaved Unix tool does
+    around it. SIGTERM and SIGHUP end the run like Ctrl-C (the worker processes are stopped,
+    nothing half-written is left: result folders are swapped in whole); a closed pipe
+    (``panto ... | head``) ends it quietly."""
+    import signal
+
+    def _stop(signum, frame):
+        raise KeyboardInterrupt
+
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _stop)
+    try:
+        main()
+    except BrokenPipeError:
+        _quiet_stdout()
+        sys.exit(0)
+    except KeyboardInterrupt:
+        _stop_workers()
+        click.echo("interrupted", err=True)
+        sys.exit(130)
+
+
+def _stop_workers() -> None:
+    from pantocli.study.runner import stop_workers
+
+    stop_workers()
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -63,26 +109,105 @@ def main(debug: bool) -> None:
 
 
 def _resolve_config(name: str) -> Path:
-    """A path, or the name of a run file under ./configs or the package's configs."""
-    from pantocli.config.loader import CONFIG_ROOT
-    from pantocli.errors import ConfigError
+    from pantocli.resources import run_file
 
-    p = Path(name)
-    for cand in (p, Path("configs") / name, Path("configs") / f"{name}.yaml", CONFIG_ROOT / name,
-                 CONFIG_ROOT / f"{name}.yaml"):
-        if cand.is_file():
-            return cand
-    raise ConfigError(f"{name}: no such run file (looked in ., ./configs and {CONFIG_ROOT})")
+    return run_file(name)
 
 
 def _resolve_pantograph_or_run(name: str) -> Path:
     """A path, a pantograph name (configs/pantograph/NAME.yaml) or a run file name."""
-    from pantocli.config.loader import CONFIG_ROOT
+    from pantocli.errors import ConfigError
+    from pantocli.resources import data_root, piece_file, run_file
 
-    for cand in (Path(name), Path("configs/pantograph") / f"{name}.yaml", CONFIG_ROOT / "pantograph" / f"{name}.yaml"):
-        if cand.is_file():
-            return cand
-    return _resolve_config(name)
+    if Path(name).is_file():
+        return Path(name)
+    try:
+        return piece_file("pantograph", name, Path("configs") if Path("configs").is_dir() else data_root("configs"))
+    except ConfigError:
+        return run_file(name)
+
+
+def _load(path: Path, sets: tuple[str, ...], speeds: tuple[float, ...] = (), fixed: dict | None = None):
+    """Load a run file with --set and --speed-km-h overrides; errors name the option they came from."""
+    from pantocli.config.loader import load_config, parse_set_options
+
+    overrides = parse_set_options(sets)
+    option_of = dict.fromkeys(overrides, "--set")
+    if speeds:
+        overrides["run.speeds_km_h"] = list(speeds)
+        option_of["run.speeds_km_h"] = "--speed-km-h"
+    for k, v in (fixed or {}).items():
+        overrides[k] = v
+        option_of[k] = "--set"
+    return load_config(path, overrides, option_of), option_of
+
+
+def _model_error(exc, path: Path, option_of: dict[str, str]):
+    """A ModelError as a ConfigError naming the file or option its field came from."""
+    from pantocli.config.loader import blame, resolve_run_dict
+    from pantocli.errors import ConfigError
+
+    if not exc.field:
+        return ConfigError(f"{path}: {exc}")
+    _, sources = resolve_run_dict(path)
+    where, rel = blame(exc.field, path, sources, option_of)
+    return ConfigError(f"{where}: {rel}: {exc}")
+
+
+def _simulate_checked(cfg, path: Path, option_of: dict[str, str], solver: str, quiet: bool):
+    """Run the simulation (model errors named by their source), with a note on long first runs."""
+    import threading
+
+    from pantocli.errors import ModelError
+    from pantocli.simulation import simulate as run_sim
+
+    note = threading.Timer(3.0, lambda: click.echo(
+        "note: compiling the fast solver for this machine (once; about 30 s, cached afterwards)...", err=True))
+    if solver == "fast" and not quiet:
+        note.daemon = True
+        note.start()
+    try:
+        return run_sim(cfg, solver=solver, progress=None if quiet else (lambda m: click.echo(m, err=True)))
+    except ModelError as exc:
+        raise _model_error(exc, path, option_of) from None
+    finally:
+        note.cancel()
+
+
+def _default_out(cfg, path: Path, out_dir: str | None) -> Path:
+    """--out, or results/<name>; a default folder that holds another config's results is refused
+    (two run files with one name would overwrite each other)."""
+    from pantocli.errors import ConfigError
+    from pantocli.io.folders import check_target, is_ours, marker_info
+
+    if out_dir:
+        out = Path(out_dir)
+        check_target(out, "--out")
+        return out
+    out = Path("results") / cfg.name
+    check_target(out, "result folder")
+    if is_ours(out):
+        other = marker_info(out).get("config_file")
+        if other and other != str(path.resolve()):
+            raise ConfigError(f"{path}: name: '{cfg.name}' is also the name of {other}, whose results are in {out}/; "
+                              f"give --out, or another name: in the run file")
+    return out
+
+
+_CHECKS = {"en50119": ("en50119_pass", "EN 50119: Fm + 3 sigma < 350 N and Fm - 3 sigma > 0"),
+           "en50367": ("en50367_mean_below_upper_limit", "EN 50367: Fm <= 0.00097 v^2 + 70 N")}
+
+
+def _check_verdicts(outcome_speeds, checks: tuple[str, ...]) -> list[str]:
+    """One line per failed check: which speeds (and pantographs) fail it."""
+    lines = []
+    for name in checks:
+        key, text = _CHECKS[name]
+        bad = [f"{sp.speed_km_h:g} km/h" + (f" (pantograph {p.index + 1})" if len(sp.pantographs) > 1 else "")
+               for sp in outcome_speeds for p in sp.pantographs if not p.checks[key]]
+        if bad:
+            lines.append(f"check {name} failed at {', '.join(bad)} ({text})")
+    return lines
 
 
 def _stats_table(outcome) -> str:
@@ -111,26 +236,26 @@ def _stats_table(outcome) -> str:
               help="Result folder (default: results/<config name>).")
 @click.option("--quiet", is_flag=True, help="Print nothing but errors.")
 @click.option("--plot", is_flag=True, help="Also draw the contact force, head and uplift plots (PNG and SVG).")
+@click.option("--check", "checks", multiple=True, type=click.Choice(sorted(_CHECKS)),
+              help="Exit 1 when a speed fails this standard's check (en50119: Fm +/- 3 sigma; en50367: mean force).")
 @_handle_errors
 def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solver: str,
-             out_dir: str | None, quiet: bool, plot: bool) -> None:
+             out_dir: str | None, quiet: bool, plot: bool, checks: tuple[str, ...]) -> None:
     """Simulate CONFIG (a run file) and write time histories and summary.json."""
-    from pantocli.config.loader import load_config, parse_set_options
+    from pantocli.io.folders import result_folder
     from pantocli.io.results import write_simulation
-    from pantocli.simulation import simulate as run_sim
 
     path = _resolve_config(config)
-    overrides = parse_set_options(sets)
-    if speeds:
-        overrides["run.speeds_km_h"] = list(speeds)
-    cfg = load_config(path, overrides)
-    outcome = run_sim(cfg, solver=solver)
-    out = Path(out_dir) if out_dir else Path("results") / cfg.name
-    files = write_simulation(outcome, out, path)
-    if plot:
-        from pantocli.plot.folder import simulation_plots
+    cfg, option_of = _load(path, sets, speeds)
+    out = _default_out(cfg, path, out_dir)
+    outcome = _simulate_checked(cfg, path, option_of, solver, quiet)
+    with result_folder(out, {"kind": "simulation", "config_file": str(path.resolve()), "name": cfg.name},
+                       "--out" if out_dir else "result folder") as stage:
+        files = write_simulation(outcome, stage, path)
+        if plot:
+            from pantocli.plot.folder import simulation_plots
 
-        files += simulation_plots(out)
+            files += simulation_plots(stage)
     if not quiet:
         click.echo(f"{cfg.name}: {cfg.catenary.name} / {cfg.pantograph.name}, solver {solver}, "
                    f"window spans {cfg.run.window_spans[0]}-{cfg.run.window_spans[1]}")
@@ -143,6 +268,11 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
                                "EN 50119 asks for at most 70 %", err=True)
                     break
         click.echo(f"wrote {len(files)} file(s) to {out}/ in {outcome.wall_time_s:.2f} s")
+    failed = _check_verdicts(outcome.speeds, checks)
+    for line in failed:
+        click.echo(line, err=True)
+    if failed:
+        sys.exit(1)
 
 
 @main.command()
@@ -154,18 +284,19 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
 @_handle_errors
 def validate(case: str, sets: tuple[str, ...], solver: str, out_dir: str | None) -> None:
     """Run the EN 50318:2002 reference case at 250 and 300 km/h against its accepted ranges."""
-    from pantocli.config.loader import load_config, parse_set_options
+    from pantocli.io.folders import check_target, result_folder
     from pantocli.io.results import write_simulation
     from pantocli.post import en50318
-    from pantocli.simulation import simulate as run_sim
 
     path = _resolve_config(case)
-    overrides = parse_set_options(sets)
-    overrides["run.speeds_km_h"] = list(en50318.SPEEDS_KM_H)
-    cfg = load_config(path, overrides)
-    outcome = run_sim(cfg, solver=solver)
+    cfg, option_of = _load(path, sets, fixed={"run.speeds_km_h": list(en50318.SPEEDS_KM_H)})
     if out_dir:
-        write_simulation(outcome, Path(out_dir), path)
+        check_target(Path(out_dir), "--out")
+    outcome = _simulate_checked(cfg, path, option_of, solver, False)
+    if out_dir:
+        with result_folder(Path(out_dir), {"kind": "simulation", "config_file": str(path.resolve()),
+                                           "name": cfg.name}) as stage:
+            write_simulation(outcome, stage, path)
     failed = 0
     click.echo(f"EN 50318:2002 reference case ({path}), solver {solver}")
     click.echo(f"{'quantity':<28}{'speed':>7}{'value':>10}{'range':>18}  verdict")
@@ -201,17 +332,39 @@ def _study_options(fn):
     return fn
 
 
-def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch=None):
+def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch=None, only=None):
+    """Load and check a whole study (nothing written yet), and its run context."""
+    from pantocli.io.folders import check_target
     from pantocli.study.load import load_study
+    from pantocli.study.preflight import preflight
     from pantocli.study.runner import Runner
     from pantocli.study.steps import StudyContext
 
     study = load_study(study_name)
     cfg = study.config
     out = Path(out_dir) if out_dir else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
-    runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch)
+    check_target(out, "--out" if out_dir else f"{study.path}: out")
+    preflight(study, backend=backend, scheduler=scheduler, only=only)
+    runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch,
+                    log=None if quiet else (lambda s: click.echo(s, err=True)))
     log = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
     return StudyContext(study=study, out=out, runner=runner, resume=resume, log=log)
+
+
+def _study_folder(ctx):
+    """Hold the study's output folder for this run (one writer at a time) and mark it as ours."""
+    import contextlib
+
+    from pantocli.io.folders import is_ours, locked, write_marker
+
+    @contextlib.contextmanager
+    def hold():
+        with locked(ctx.out, "study output folder"):
+            if not is_ours(ctx.out):
+                write_marker(ctx.out, {"kind": "study", "study_file": str(ctx.study.path.resolve())})
+            yield
+
+    return hold()
 
 
 def _fmt(v) -> str:
@@ -276,16 +429,19 @@ def _finish(ctx, allow_failures: bool) -> None:
 def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler,
                  batch=None, **step_kw):
     from pantocli.study import schema
+    from pantocli.study.load import load_study
     from pantocli.study.steps import run_step
 
-    ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch)
-    steps = [s for s in ctx.study.config.steps if s.type == kind]
+    steps = [s for s in load_study(study_name).config.steps if s.type == kind]
+    ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch,
+                   only=[steps[0].folder] if steps else [])
     if steps:
         step = steps[0]
     else:
         model = {"plackett-burman": schema.PlackettBurmanStep, "ccd": schema.CCDStep}[kind]
         step = model(type=kind)
-    res = run_step(ctx, step)
+    with _study_folder(ctx):
+        res = run_step(ctx, step)
     if not quiet:
         _report(ctx, step, res)
     _finish(ctx, allow_failures)
@@ -348,13 +504,17 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
 def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failures, batch, backend, scheduler):
     """Differential evolution on the study's surface, or on the simulator (step `objective: simulator`)."""
     from pantocli.errors import ConfigError
+    from pantocli.study.load import load_study
     from pantocli.study.steps import optimise_step
 
-    ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler, batch)
-    steps = [s for s in ctx.study.config.steps if s.type == "optimise-de"]
+    steps = [s for s in load_study(study).config.steps if s.type == "optimise-de"]
     if not steps:
-        raise ConfigError(f"{ctx.study.path}: steps: no optimise-de step in this study")
-    res = optimise_step(ctx, steps[0], Path(rsm_path) if rsm_path else None)
+        raise ConfigError(f"{load_study(study).path}: steps: no optimise-de step in this study")
+    if rsm_path and not Path(rsm_path).is_file():
+        raise ConfigError(f"--rsm {rsm_path}: no such file")
+    ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=[steps[0].folder])
+    with _study_folder(ctx):
+        res = optimise_step(ctx, steps[0], Path(rsm_path) if rsm_path else None)
     if not quiet:
         _report(ctx, steps[0], res)
     _finish(ctx, allow_failures)
@@ -371,28 +531,35 @@ def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failure
     import time
 
     from pantocli.errors import ConfigError
+    from pantocli.study.load import load_study
     from pantocli.study.steps import run_step
 
-    ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch)
-    steps = ctx.study.config.steps
+    all_steps = load_study(name).config.steps
+    wanted = None
     if only:
         wanted = [s.strip() for s in only.split(",")]
-        unknown = [w for w in wanted if w not in {s.folder for s in steps}]
+        unknown = [w for w in wanted if w not in {s.folder for s in all_steps}]
         if unknown:
-            raise ConfigError(f"--steps: unknown step '{unknown[0]}' (steps: {', '.join(s.folder for s in steps)})")
-        steps = [s for s in steps if s.folder in wanted]
+            raise ConfigError(f"--steps: unknown step {unknown[0]!r} (steps: {', '.join(s.folder for s in all_steps)})")
+    ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=wanted)
+    steps = [s for s in ctx.study.config.steps if wanted is None or s.folder in wanted]
     t0 = time.perf_counter()
-    for step in steps:
-        res = run_step(ctx, step)
-        if not quiet:
-            _report(ctx, step, res)
-    if not no_report:
-        from pantocli.io.report import write_report
-        from pantocli.plot.folder import plot_study
-        from pantocli.plot.report import build_report
+    with _study_folder(ctx):
+        for step in steps:
+            if not quiet:
+                click.echo(f"step {step.folder} ({step.type})...", err=True)
+            res = run_step(ctx, step)
+            if not quiet:
+                _report(ctx, step, res)
+        if not no_report:
+            from pantocli.io.report import write_report
+            from pantocli.plot.folder import plot_study
+            from pantocli.plot.report import build_report
 
-        plot_study(ctx.out)
-        write_report(ctx.out, build_report(ctx.out))
+            if not quiet:
+                click.echo("drawing the plots and the report...", err=True)
+            plot_study(ctx.out)
+            write_report(ctx.out, build_report(ctx.out))
     if not quiet:
         click.echo(f"\nstudy {ctx.study.config.name}: {len(steps)} step(s) in {time.perf_counter() - t0:.1f} s -> {ctx.out}/"
                    + ("" if no_report else f" (report: {ctx.out / 'report.html'})"))

@@ -29,9 +29,14 @@ class ConfigError(PantoError):
 
 class ModelError(PantoError):
     """A configuration that validates but cannot be built into a model (e.g. a slack dropper in
-    the static design)."""
+    the static design). ``field`` is the dotted config field to change (the CLI names the file or
+    option it came from)."""
 
     exit_code = 2
+
+    def __init__(self, message: str, field: str | None = None):
+        self.field = field
+        super().__init__(message)
 
 
 class ConvergenceError(PantoError):

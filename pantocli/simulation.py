@@ -105,15 +105,25 @@ def simulate_speed(config: SimulationConfig, speed_km_h: float, solver: str = "f
     return dataclasses.replace(sp, wall_time_s=time.perf_counter() - t0)
 
 
-def simulate(config: SimulationConfig, solver: str = "fast",
-             speeds_km_h: list[float] | None = None) -> SimulationOutcome:
-    """Simulate every speed of the run (or the given ones); the catenary is built once."""
+def simulate(config: SimulationConfig, solver: str = "fast", speeds_km_h: list[float] | None = None,
+             progress=None) -> SimulationOutcome:
+    """Simulate every speed of the run (or the given ones); the catenary is built once.
+    ``progress`` (optional) is called with a short line before each stage of long work."""
     t0 = time.perf_counter()
     speeds = list(speeds_km_h) if speeds_km_h else list(config.run.speeds_km_h)
     if speeds_km_h:
         config = config.updated({"run.speeds_km_h": speeds})
+    # a line per stage only on long work (the seed case is 7e7 unknown-steps, about a second)
+    steps = (config.catenary.length_m - config.run.start_position_m) / (min(speeds) / 3.6 * config.run.time_step_s)
+    unknowns = 4 * config.catenary.length_m / config.run.element_length_m
+    long_work = solver == "reference" or unknowns * steps * len(speeds) > 5e7
+    say = progress if (progress and long_work) else (lambda _m: None)
+    say(f"building the catenary ({config.catenary.n_spans} spans, element {config.run.element_length_m:g} m)")
     cat = build_catenary(config.catenary, config.run)
-    out = [simulate_speed(config, v, solver, cat) for v in speeds]
+    out = []
+    for v in speeds:
+        say(f"simulating {v:g} km/h with the {solver} solver")
+        out.append(simulate_speed(config, v, solver, cat))
     return SimulationOutcome(config=config, solver=solver, speeds=out, wall_time_s=time.perf_counter() - t0)
 
 

@@ -21,44 +21,21 @@ import re
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ValidationError
 
 from pantocli.config.schema import CatenaryConfig, PantographConfig, SimulationConfig
+from pantocli.config.yamlio import clip, parse_yaml, read_yaml_mapping
 from pantocli.errors import ConfigError
+from pantocli.resources import piece_file
 
-CONFIG_ROOT = Path(__file__).resolve().parents[2] / "configs"
 _PIECES = {"catenary": CatenaryConfig, "pantograph": PantographConfig}
 _TOKEN = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 
 def read_yaml(path: Path) -> dict[str, Any]:
-    """Read a YAML mapping; a clear ConfigError when the file is missing or not a mapping."""
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read file ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}".replace("\n", " ")) from None
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: expected a mapping of fields at the top, got {type(data).__name__}")
-    return data
-
-
-def _find_piece(kind: str, ref: str, base_dir: Path) -> Path:
-    cand = [Path(ref), base_dir / ref, base_dir / kind / f"{ref}.yaml", base_dir / kind / ref,
-            CONFIG_ROOT / kind / f"{ref}.yaml"]
-    for c in cand:
-        if c.is_file():
-            return c
-    known = sorted(p.stem for d in {base_dir / kind, CONFIG_ROOT / kind} if d.is_dir() for p in d.glob("*.yaml"))
-    hint = difflib.get_close_matches(ref, known, n=1)
-    msg = f"{kind}: no {kind} file named '{ref}' (known: {', '.join(known) or 'none'})"
-    if hint:
-        msg += f"; did you mean '{hint[0]}'?"
-    raise ConfigError(msg)
+    """Read a YAML mapping strictly (:mod:`pantocli.config.yamlio`); a clear ConfigError naming
+    the file for anything else."""
+    return read_yaml_mapping(path)
 
 
 def _deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
@@ -94,10 +71,10 @@ def resolve_run_dict(path: Path) -> tuple[dict[str, Any], dict[str, Path]]:
             overrides = {k: v for k, v in ref.items() if k != "base"}
             ref = ref["base"]
         if not isinstance(ref, str):
-            problems.append(f"{path}: {kind}: expected a file name or a mapping, got {ref!r}")
+            problems.append(f"{path}: {kind}: expected a file name or a mapping, got {clip(ref)}")
             continue
         try:
-            piece_path = _find_piece(kind, ref, path.parent)
+            piece_path = piece_file(kind, ref, path.parent)
         except ConfigError as exc:
             problems.append(f"{path}: {exc}")
             continue
@@ -108,10 +85,11 @@ def resolve_run_dict(path: Path) -> tuple[dict[str, Any], dict[str, Path]]:
     return data, sources
 
 
-def _parse_value(text: str) -> Any:
+def _parse_value(text: str, option: str) -> Any:
+    """A command-line value as YAML (``5e-4``, ``[1, 2]``, ``true``); text that is not YAML stays text."""
     try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError:
+        return parse_yaml(text, option)
+    except ConfigError:
         return text
 
 
@@ -158,9 +136,9 @@ def parse_set_options(items: tuple[str, ...] | list[str]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for item in items:
         if "=" not in item:
-            raise ConfigError(f"--set: '{item}' must look like key=value (e.g. run.time_step_s=5e-4)")
+            raise ConfigError(f"--set: {clip(item)} must look like key=value (e.g. run.time_step_s=5e-4)")
         k, v = item.split("=", 1)
-        out[k.strip()] = _parse_value(v)
+        out[k.strip()] = _parse_value(v, f"--set {k.strip()}")
     return out
 
 
@@ -171,40 +149,72 @@ def _dotted(loc: list[Any] | tuple[Any, ...]) -> str:
     return out
 
 
+def _covers(key: str, field: str) -> bool:
+    """True when an override of ``key`` may have caused an error at ``field`` (one is inside the other)."""
+    return bool(field) and (key == field or key.startswith((field + ".", field + "["))
+                            or field.startswith((key + ".", key + "[")))
+
+
+def blame(field: str, path: Path | str, sources: dict[str, Path] | None = None,
+          overridden: dict[str, str] | None = None) -> tuple[str, str]:
+    """Where a value came from: the command-line option that set it (``--set key``), the piece
+    file it was read from (with the field relative to it), or the run file. Returns (where, field)."""
+    for key, option in (overridden or {}).items():
+        if _covers(key, field):
+            where = f"{option} {key}" if option == "--set" else option
+            return where, ("" if key == field and option == "--set" else field)
+    top = field.split(".")[0].split("[")[0]
+    if sources and top in sources and Path(sources[top]) != Path(path):
+        rest = field[len(top):].lstrip(".")
+        return str(sources[top]), rest
+    return str(path), field
+
+
+_LEADING_FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*(?:\.[A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*)*): ")
+
+
 def format_validation_error(exc: ValidationError, path: Path | str, model: type[BaseModel],
                             sources: dict[str, Path] | None = None,
-                            overridden: set[str] | None = None) -> list[str]:
-    """One line per pydantic error: ``file: field.path: what (given ...)``, with a 'did you mean'.
+                            overridden: dict[str, str] | set[str] | None = None) -> list[str]:
+    """One line per problem: ``where: field.path: what (given ...)``, with a 'did you mean'.
 
-    A field that came from another file (a catenary or pantograph piece) is named in that file; one
-    set with ``--set`` is named as such. Cross-field checks put their field first in the message.
+    ``where`` is where the value came from (:func:`blame`): a piece file, a command-line option,
+    or the run file. Cross-field checks name their field at the start of their message. A given
+    value is echoed cut short (:func:`pantocli.config.yamlio.clip`).
     """
+    if isinstance(overridden, set):
+        overridden = dict.fromkeys(overridden, "--set")
     lines = []
     for err in exc.errors():
-        loc = [p for p in err["loc"]]
-        full = _dotted(loc)
-        where: Path | str = Path(path)
-        if overridden and full in overridden:
-            where = f"{path} (--set)"
-        elif sources and loc and loc[0] in sources:
-            where = sources[str(loc[0])]
-            if where != Path(path):
-                loc = loc[1:]
-        dotted = _dotted(loc)
+        loc = list(err["loc"])
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
         typ = err["type"]
-        if typ == "extra_forbidden":
-            parent_fields = _fields_at(model, err["loc"][:-1])
-            hint = difflib.get_close_matches(str(err["loc"][-1]), parent_fields, n=1)
-            msg = "unknown field" + (f"; did you mean '{hint[0]}'?" if hint else
-                                     f" (allowed: {', '.join(parent_fields)})")
-        elif typ == "missing":
-            msg = "required field is missing"
-        elif "input" in err and typ not in ("model_type",) and not isinstance(err["input"], dict):
-            msg += f" (given {err['input']!r})"
-        lines.append(f"{where}: {dotted}: {msg}" if dotted else f"{where}: {msg}")
+        parts: list[tuple[str, str]] = []
+        if typ == "value_error" and ("\n" in msg or _LEADING_FIELD.match(msg)):
+            for line in msg.split("\n"):
+                m = _LEADING_FIELD.match(line)
+                prefix = _dotted(loc)
+                if m:
+                    field = f"{prefix}.{m.group(1)}" if prefix else m.group(1)
+                    parts.append((field, line[m.end():]))
+                else:
+                    parts.append((prefix, line))
+        else:
+            if typ == "extra_forbidden":
+                parent_fields = _fields_at(model, err["loc"][:-1])
+                hint = difflib.get_close_matches(str(err["loc"][-1]), parent_fields, n=1)
+                msg = "unknown field" + (f"; did you mean '{hint[0]}'?" if hint else
+                                         f" (allowed: {', '.join(parent_fields)})")
+            elif typ == "missing":
+                msg = "required field is missing"
+            elif "input" in err and typ not in ("model_type",) and not isinstance(err["input"], dict):
+                msg += f" (given {clip(err['input'])})"
+            parts.append((_dotted(loc), msg))
+        for field, text in parts:
+            where, rel = blame(field, path, sources, overridden)
+            lines.append(f"{where}: {rel}: {text}" if rel else f"{where}: {text}")
     return lines
 
 
@@ -228,23 +238,26 @@ def _fields_at(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
         return []
 
 
-def load_config(path: Path | str, overrides: dict[str, Any] | None = None) -> SimulationConfig:
+def load_config(path: Path | str, overrides: dict[str, Any] | None = None,
+                option_of: dict[str, str] | None = None) -> SimulationConfig:
     """Load a run file into a validated :class:`SimulationConfig`.
 
     Parameters
     ----------
     path : path of the run file.
     overrides : dotted-path fields to replace after resolving (``--set``), validated like the file.
+    option_of : the command-line option each override came from (default ``--set``), for errors:
+        ``{"run.speeds_km_h": "--speed-km-h"}``.
     """
     path = Path(path)
     data, sources = resolve_run_dict(path)
+    labels = {k: (option_of or {}).get(k, "--set") for k in (overrides or {})}
     if overrides:
-        data = apply_overrides(data, overrides, source=f"{path} (--set)")
+        data = apply_overrides(data, overrides, source="--set")
     try:
         return SimulationConfig.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc, path, SimulationConfig, sources,
-                                                  set(overrides) if overrides else None)) from None
+        raise ConfigError(format_validation_error(exc, path, SimulationConfig, sources, labels)) from None
 
 
 def load_piece(path: Path | str, kind: str) -> BaseModel:

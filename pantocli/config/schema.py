@@ -10,32 +10,62 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
 
 
+def _within(lo: float | None, hi: float, *, strict_lo: bool = True):
+    """A float in (lo, hi] (or [lo, hi]). The upper bounds below are orders of magnitude beyond any
+    overhead line or pantograph: they catch a slipped exponent before it becomes hours of
+    computation or overflow, not unusual designs."""
+    if lo is None:
+        return Annotated[float, Field(ge=-hi, le=hi)]
+    return Annotated[float, Field(gt=lo, le=hi)] if strict_lo else Annotated[float, Field(ge=lo, le=hi)]
+
+
+def _label(v: str) -> str:
+    if not v.strip() or len(v) > 200 or any(ord(ch) < 32 or ord(ch) == 127 for ch in v):
+        raise ValueError("must be a one-line label of 1 to 200 printable characters")
+    return v
+
+
+_RUN_NAME = re.compile(r"^[A-Za-z0-9_+-][A-Za-z0-9._+-]{0,99}$")
+
+
+def _run_name(v: str) -> str:
+    if not _RUN_NAME.match(v):
+        raise ValueError("must be one plain folder name (it names results/<name>): 1 to 100 letters, digits "
+                         "and . _ + -, not starting with a dot; no / or ..")
+    return v
+
+
+Label = Annotated[str, AfterValidator(_label)]
+RunName = Annotated[str, AfterValidator(_run_name)]
+
+
 class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class WireConfig(_Frozen):
     """A tensioned wire modelled as an Euler-Bernoulli beam in the vertical plane."""
 
-    tension_N: PositiveFloat = Field(description="Axial tension [N].")
-    line_density_kg_m: PositiveFloat = Field(description="Mass per unit length [kg/m].")
-    bending_stiffness_Nm2: NonNegFloat | None = Field(
+    tension_N: _within(0, 1e6) = Field(description="Axial tension [N] (at most 1 MN).")
+    line_density_kg_m: _within(0, 100.0) = Field(description="Mass per unit length [kg/m] (at most 100).")
+    bending_stiffness_Nm2: _within(0, 1e7, strict_lo=False) | None = Field(
         default=None, description="Bending stiffness EI [N m^2]; or give E and area."
     )
-    youngs_modulus_Pa: PositiveFloat | None = Field(
+    youngs_modulus_Pa: _within(0, 1e13) | None = Field(
         default=None, description="Young's modulus E [Pa] (with area_m2, and second_moment_m4 or a "
         "solid round section)."
     )
-    area_m2: PositiveFloat | None = Field(default=None, description="Cross-section area [m^2].")
-    second_moment_m4: PositiveFloat | None = Field(
+    area_m2: _within(0, 1e-2) | None = Field(default=None, description="Cross-section area [m^2].")
+    second_moment_m4: _within(0, 1e-4) | None = Field(
         default=None, description="Second moment of area [m^4]; default: solid round section of area_m2."
     )
 
@@ -65,8 +95,8 @@ class WireConfig(_Frozen):
 class SteadyArmConfig(_Frozen):
     """Registration (steady) arm holding the contact wire at each intermediate support."""
 
-    mass_kg: NonNegFloat = Field(description="Arm mass lumped on the contact-wire node [kg].")
-    stiffness_N_m: NonNegFloat = Field(description="Vertical spring to ground [N/m].")
+    mass_kg: _within(0, 1e3, strict_lo=False) = Field(description="Arm mass lumped on the contact-wire node [kg].")
+    stiffness_N_m: _within(0, 1e9, strict_lo=False) = Field(description="Vertical spring to ground [N/m].")
     hold: Literal["design_height", "spring_only"] = Field(
         default="design_height",
         description="design_height: preloaded so the wire sits at design height in the static state "
@@ -78,31 +108,31 @@ class SteadyArmConfig(_Frozen):
 class CatenaryConfig(_Frozen):
     """A simple catenary: contact and messenger wire, droppers, supports, steady arms."""
 
-    name: str = Field(description="Label used in outputs.")
-    n_spans: Annotated[int, Field(ge=1)] = Field(description="Number of spans.")
-    span_length_m: PositiveFloat = Field(description="Span length [m].")
-    encumbrance_m: PositiveFloat = Field(description="System height at the supports [m].")
+    name: Label = Field(description="Label used in outputs.")
+    n_spans: Annotated[int, Field(ge=1, le=500)] = Field(description="Number of spans (at most 500).")
+    span_length_m: _within(0, 500.0) = Field(description="Span length [m].")
+    encumbrance_m: _within(0, 20.0) = Field(description="System height at the supports [m].")
     contact_wire: WireConfig
     messenger_wire: WireConfig
     dropper_positions_m: list[PositiveFloat] = Field(
-        min_length=1, description="Dropper positions from the span's first support [m], increasing."
+        min_length=1, max_length=100, description="Dropper positions from the span's first support [m], increasing."
     )
-    dropper_stiffness_N_m: PositiveFloat = Field(description="Dropper stiffness in tension [N/m]; 0 in "
-                                                 "compression.")
-    dropper_line_density_kg_m: NonNegFloat = Field(
+    dropper_stiffness_N_m: _within(0, 1e10) = Field(description="Dropper stiffness in tension [N/m]; 0 in "
+                                                    "compression.")
+    dropper_line_density_kg_m: _within(0, 100.0, strict_lo=False) = Field(
         default=0.0, description="Dropper mass per length [kg/m]; half lumped at each end."
     )
-    contact_clamp_mass_kg: NonNegFloat = Field(default=0.0, description="Dropper clamp on the contact "
-                                               "wire [kg].")
-    messenger_clamp_mass_kg: NonNegFloat = Field(default=0.0, description="Dropper clamp on the messenger "
-                                                 "[kg].")
-    messenger_support_stiffness_N_m: PositiveFloat = Field(description="Vertical messenger support "
-                                                           "spring at each support [N/m].")
+    contact_clamp_mass_kg: _within(0, 1e3, strict_lo=False) = Field(default=0.0, description="Dropper clamp on "
+                                                                   "the contact wire [kg].")
+    messenger_clamp_mass_kg: _within(0, 1e3, strict_lo=False) = Field(default=0.0, description="Dropper clamp on "
+                                                                     "the messenger [kg].")
+    messenger_support_stiffness_N_m: _within(0, 1e12) = Field(description="Vertical messenger support "
+                                                              "spring at each support [N/m].")
     steady_arm: SteadyArmConfig
-    presag_m: NonNegFloat = Field(default=0.0, description="Contact-wire pre-sag at mid-span [m] "
-                                  "(parabolic profile through the droppers).")
-    stagger_m: NonNegFloat = Field(default=0.0, description="Lateral stagger at supports, alternating "
-                                   "+/- [m].")
+    presag_m: _within(0, 10.0, strict_lo=False) = Field(default=0.0, description="Contact-wire pre-sag at "
+                                                        "mid-span [m] (parabolic profile through the droppers).")
+    stagger_m: _within(0, 2.0, strict_lo=False) = Field(default=0.0, description="Lateral stagger at supports, "
+                                                        "alternating +/- [m].")
 
     @model_validator(mode="after")
     def _droppers_inside(self) -> CatenaryConfig:
@@ -125,9 +155,9 @@ class CatenaryConfig(_Frozen):
 class AerodynamicConfig(_Frozen):
     """Aerodynamic uplift F = a v^2 + b v + c, v in m/s, acting on the static-force mass."""
 
-    a_N_s2_m2: float = 0.0
-    b_N_s_m: float = 0.0
-    c_N: float = 0.0
+    a_N_s2_m2: _within(None, 1.0) = 0.0
+    b_N_s_m: _within(None, 100.0) = 0.0
+    c_N: _within(None, 1e4) = 0.0
 
     def force_N(self, speed_m_s: float) -> float:
         return self.a_N_s2_m2 * speed_m_s**2 + self.b_N_s_m * speed_m_s + self.c_N
@@ -136,11 +166,11 @@ class AerodynamicConfig(_Frozen):
 class PantographConfig(_Frozen):
     """A chain of lumped masses, head first, each with a spring and damper below it."""
 
-    name: str = Field(description="Label used in outputs.")
-    masses_kg: list[PositiveFloat] = Field(min_length=1, description="Masses, head first [kg].")
-    stiffnesses_N_m: list[NonNegFloat] = Field(description="Spring below each mass [N/m].")
-    dampings_Ns_m: list[NonNegFloat] = Field(description="Damper below each mass [N s/m].")
-    static_force_N: PositiveFloat = Field(description="Static uplift force [N].")
+    name: Label = Field(description="Label used in outputs.")
+    masses_kg: list[_within(0, 1e4)] = Field(min_length=1, max_length=20, description="Masses, head first [kg].")
+    stiffnesses_N_m: list[_within(0, 1e9, strict_lo=False)] = Field(description="Spring below each mass [N/m].")
+    dampings_Ns_m: list[_within(0, 1e7, strict_lo=False)] = Field(description="Damper below each mass [N s/m].")
+    static_force_N: _within(0, 1e4) = Field(description="Static uplift force [N] (at most 10 kN).")
     static_force_mass: Annotated[int, Field(ge=0)] = Field(
         description="Index of the mass the static force acts on (0 = head)."
     )
@@ -163,7 +193,7 @@ class PantographConfig(_Frozen):
 class TrainConfig(_Frozen):
     """Pantographs on the train, leading first."""
 
-    pantograph_offsets_m: list[NonNegFloat] = Field(
+    pantograph_offsets_m: list[_within(0, 1e4, strict_lo=False)] = Field(
         default_factory=lambda: [0.0],
         description="Distance of each pantograph behind the leading one [m]; first is 0.",
     )
@@ -181,37 +211,43 @@ class TrainConfig(_Frozen):
 class RunSettings(_Frozen):
     """Discretisation, integrator, contact, damping and evaluation."""
 
-    speeds_km_h: list[PositiveFloat] = Field(min_length=1, description="Train speed(s) [km/h].")
-    element_length_m: PositiveFloat = Field(default=0.25, description="Target beam element length [m].")
-    time_step_s: PositiveFloat = Field(default=1e-3, description="Time step [s].")
+    speeds_km_h: list[_within(0, 1000.0)] = Field(min_length=1, max_length=100, description="Train speed(s) "
+                                                 "[km/h], below the contact wire's wave speed.")
+    element_length_m: _within(0, 50.0) = Field(default=0.25, description="Target beam element length [m], at "
+                                               "most the shortest gap between supports and droppers.")
+    time_step_s: _within(0, 1.0) = Field(default=1e-3, description="Time step [s].")
     integrator: Literal["newmark", "hht"] = Field(
         default="newmark", description="newmark: average acceleration; hht: HHT-alpha."
     )
     hht_alpha: Annotated[float, Field(ge=0.0, le=1.0 / 3.0)] = Field(
         default=0.05, description="HHT numerical damping alpha in [0, 1/3] (used with integrator: hht)."
     )
-    contact_stiffness_N_m: PositiveFloat = Field(default=50_000.0, description="Penalty contact "
-                                                 "stiffness [N/m].")
-    rayleigh_mass_1_s: NonNegFloat = Field(default=0.0, description="Rayleigh mass coefficient [1/s].")
-    rayleigh_stiffness_s: NonNegFloat = Field(default=0.0, description="Rayleigh stiffness coefficient "
-                                              "[s] (wires and supports, droppers excluded).")
+    contact_stiffness_N_m: _within(0, 1e10) = Field(default=50_000.0, description="Penalty contact "
+                                                    "stiffness [N/m].")
+    rayleigh_mass_1_s: _within(0, 1e3, strict_lo=False) = Field(default=0.0, description="Rayleigh mass "
+                                                                "coefficient [1/s].")
+    rayleigh_stiffness_s: _within(0, 1.0, strict_lo=False) = Field(default=0.0, description="Rayleigh stiffness "
+                                                                   "coefficient [s] (wires and supports, droppers excluded).")
     window_spans: tuple[int, int] = Field(description="First and last span of the evaluation window, "
                                           "1-based, inclusive.")
-    filter_cutoff_Hz: PositiveFloat = Field(default=20.0, description="Low-pass cutoff [Hz].")
+    filter_cutoff_Hz: _within(0, 1e4) = Field(default=20.0, description="Low-pass cutoff [Hz].")
     filter_order: Annotated[int, Field(ge=1, le=12)] = Field(
         default=6, description="Order of the Butterworth prototype, applied forward and backward "
         "(zero phase; the magnitude response is the prototype's squared)."
     )
-    start_position_m: float = Field(default=0.0, description="Leading pantograph position at t = 0 [m].")
-    end_position_m: float | None = Field(default=None, description="Leading pantograph position at "
-                                         "the end [m]; default: the end of the line.")
-    gravity_m_s2: PositiveFloat = Field(default=9.81, description="Gravitational acceleration [m/s^2].")
+    start_position_m: _within(0, 1e6, strict_lo=False) = Field(default=0.0, description="Leading pantograph "
+                                                               "position at t = 0 [m], on the line.")
+    end_position_m: _within(0, 1e6) | None = Field(default=None, description="Leading pantograph position at "
+                                                   "the end [m]; default: the end of the line.")
+    gravity_m_s2: _within(0.1, 100.0, strict_lo=False) = Field(default=9.81, description="Gravitational "
+                                                               "acceleration [m/s^2].")
 
 
 class SimulationConfig(_Frozen):
     """Everything one simulation needs, with the pieces resolved."""
 
-    name: str = Field(description="Label used for the result folder.")
+    name: RunName = Field(description="Names the result folder results/<name>: letters, digits and . _ + -, "
+                          "not starting with a dot.")
     catenary: CatenaryConfig
     pantograph: PantographConfig
     train: TrainConfig = Field(default_factory=TrainConfig)
@@ -219,31 +255,69 @@ class SimulationConfig(_Frozen):
 
     @model_validator(mode="after")
     def _consistent(self) -> SimulationConfig:
+        """Cross-field checks; each problem is a line ``field.path: what, what is allowed``
+        (the loader reads the field to name the file or option the value came from)."""
         cat, run = self.catenary, self.run
+        problems: list[str] = []
         first, last = run.window_spans
         if not (1 <= first <= last <= cat.n_spans):
-            raise ValueError(
-                f"run.window_spans: [{first}, {last}] is outside the line: allowed 1 <= first <= last "
-                f"<= catenary.n_spans ({cat.n_spans})"
-            )
+            # the checks below measure from the window: they would only repeat this
+            raise ValueError(f"run.window_spans: [{first}, {last}] is outside the line: allowed 1 <= first <= last "
+                             f"<= catenary.n_spans ({cat.n_spans})")
         end = cat.length_m if run.end_position_m is None else run.end_position_m
         win_a, win_b = (first - 1) * cat.span_length_m, last * cat.span_length_m
         if run.start_position_m > win_a:
-            raise ValueError(f"run.start_position_m: {run.start_position_m} m lies after the window's "
-                             f"start ({win_a} m); start earlier or move run.window_spans")
+            problems.append(f"run.start_position_m: {run.start_position_m:g} m lies after the window's start "
+                            f"({win_a:g} m); start earlier or move run.window_spans")
         if end < win_b or end > cat.length_m:
-            raise ValueError(f"run.end_position_m: {end} m must lie between the window's end ({win_b} m) "
-                             f"and the end of the line ({cat.length_m} m)")
+            problems.append(f"run.end_position_m: {end:g} m must lie between the window's end ({win_b:g} m) and the "
+                            f"end of the line ({cat.length_m:g} m)")
+        offsets = self.train.pantograph_offsets_m
+        if offsets and end - max(offsets) < win_b and end >= win_b:
+            problems.append(f"train.pantograph_offsets_m: the pantograph {max(offsets):g} m behind the leading one "
+                            f"stops at x = {end - max(offsets):g} m, before the window's end ({win_b:g} m): it "
+                            f"never crosses the window; lengthen the line (catenary.n_spans), move run.window_spans "
+                            f"earlier or shorten the offsets")
+        c = cat.contact_wire.wave_speed_m_s
+        too_fast = [v for v in run.speeds_km_h if v / 3.6 >= c]
+        if too_fast:
+            problems.append(f"run.speeds_km_h: {too_fast[0]:g} km/h is at or above the contact wire's wave speed "
+                            f"({c * 3.6:.0f} km/h = sqrt(T / rho)): the model does not hold there; EN 50119 asks "
+                            f"for at most 70 % ({0.7 * c * 3.6:.0f} km/h)")
+        gaps = _gaps_m(cat)
+        if run.element_length_m > min(gaps) + 1e-12:
+            problems.append(f"run.element_length_m: {run.element_length_m:g} m is longer than the shortest gap "
+                            f"between supports and droppers ({min(gaps):g} m): the mesh could not honour it; allowed "
+                            f"at most {min(gaps):g} m (0.25 - 0.5 m gives converged statistics)")
+        if problems:
+            raise ValueError("\n".join(problems))
         v_max = max(run.speeds_km_h) / 3.6
         h_min = _min_element_m(cat, run.element_length_m)
         dt_mesh = h_min / v_max
         dt_filter = 1.0 / (20.0 * run.filter_cutoff_Hz)
-        if run.time_step_s > min(dt_mesh, dt_filter):
-            raise ValueError(
-                f"run.time_step_s: {run.time_step_s:g} s is too large: the pantograph must cross at most "
-                f"one element per step (h / v = {dt_mesh:.3g} s at {max(run.speeds_km_h):g} km/h) and a "
-                f"period at the filter cutoff needs 20 steps ({dt_filter:.3g} s)"
-            )
+        if run.time_step_s > dt_mesh:
+            also = (f"; and a period at the filter cutoff needs 20 steps ({dt_filter:.3g} s)"
+                    if run.time_step_s > dt_filter else "")
+            problems.append(f"run.time_step_s: {run.time_step_s:g} s is too large: the pantograph must cross at most "
+                            f"one element per step (h / v = {dt_mesh:.3g} s at {max(run.speeds_km_h):g} km/h){also}")
+        elif run.time_step_s > dt_filter:
+            problems.append(f"run.filter_cutoff_Hz: {run.filter_cutoff_Hz:g} Hz is too high for the time step "
+                            f"({run.time_step_s:g} s): a period at the cutoff needs 20 steps, so at most "
+                            f"{1.0 / (20.0 * run.time_step_s):.3g} Hz (or a time step of at most {dt_filter:.3g} s)")
+        # the size of the problem: unknowns and steps (a slipped exponent is hours or a MemoryError)
+        nodes = cat.n_spans * sum(max(1, math.ceil(g / run.element_length_m - 1e-9)) for g in gaps) + 1
+        if 4 * nodes > MAX_UNKNOWNS:
+            problems.append(f"run.element_length_m: {run.element_length_m:g} m on {cat.n_spans} spans makes "
+                            f"{4 * nodes:,} unknowns; allowed at most {MAX_UNKNOWNS:,} (fewer catenary.n_spans or a "
+                            f"longer element)")
+        v_min = min(run.speeds_km_h) / 3.6
+        steps = (end - run.start_position_m) / (v_min * run.time_step_s)
+        if steps > MAX_STEPS:
+            problems.append(f"run.time_step_s: {run.time_step_s:g} s at {min(run.speeds_km_h):g} km/h over "
+                            f"{end - run.start_position_m:g} m makes {steps:,.0f} steps; allowed at most "
+                            f"{MAX_STEPS:,} (a longer time step or a shorter run)")
+        if problems:
+            raise ValueError("\n".join(problems))
         return self
 
     def updated(self, changes: dict[str, object]) -> SimulationConfig:
@@ -252,6 +326,16 @@ class SimulationConfig(_Frozen):
 
         data = apply_overrides(self.model_dump(mode="json"), changes, source="override")
         return SimulationConfig.model_validate(data)
+
+
+MAX_UNKNOWNS = 2_000_000   # 500 km of line at h = 1 m: the largest model these checks admit
+MAX_STEPS = 5_000_000      # 80 minutes of simulated time at dt = 1 ms
+
+
+def _gaps_m(cat: CatenaryConfig) -> list[float]:
+    """Lengths of the gaps between supports and droppers in a span [m]."""
+    pts = [0.0, *cat.dropper_positions_m, cat.span_length_m]
+    return [b - a for a, b in itertools.pairwise(pts)]
 
 
 def _min_element_m(cat: CatenaryConfig, element_length_m: float) -> float:

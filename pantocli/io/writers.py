@@ -16,6 +16,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from pantocli import __version__
+from pantocli.io.folders import public
 
 PACKAGES = ("numpy", "scipy", "numba", "pandas", "pydantic", "click", "pyyaml", "joblib")
 
@@ -26,10 +27,11 @@ def atomic_write(path: Path | str, write: Callable[[TextIO], None]) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", newline="") as fh:
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
+        public(tmp)                 # mkstemp makes the file private; results are for the umask to decide
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -48,6 +50,7 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> Path:
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+        public(tmp)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -67,8 +70,23 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
+def finite(obj: Any) -> Any:
+    """A copy with every NaN or infinite float replaced by None: strict JSON has no NaN."""
+    if isinstance(obj, float | np.floating):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [finite(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return finite(obj.tolist())
+    return obj
+
+
 def write_json(path: Path | str, data: Any) -> Path:
-    return atomic_write(path, lambda fh: json.dump(data, fh, indent=2, default=_json_default, allow_nan=True))
+    """Strict JSON (NaN and infinities written as null), atomically."""
+    clean = finite(data)
+    return atomic_write(path, lambda fh: json.dump(clean, fh, indent=2, default=_json_default, allow_nan=False))
 
 
 def columns_csv(columns: dict[str, Any]) -> str:

@@ -195,11 +195,12 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     bad = np.flatnonzero(f_drop <= 0)
     if len(bad):
         x_bad = mesh.x_m[mesh.dropper_nodes[bad]]
-        raise ModelError(f"catenary: the pre-sag design puts {len(bad)} dropper(s) in compression "
-                         f"(first at x = {x_bad[0]:.2f} m, force {f_drop[bad[0]]:.1f} N); "
-                         f"reduce presag_m or move the droppers")
+        raise ModelError(f"the pre-sag design puts {len(bad)} dropper(s) in compression (first at x = "
+                         f"{x_bad[0]:.2f} m, force {f_drop[bad[0]]:.1f} N) with presag_m = {cat.presag_m:g} m; "
+                         f"reduce presag_m or move the droppers", field="catenary.presag_m")
     if np.any(length <= 0):
-        raise ModelError("catenary: the messenger sags below the contact wire; increase encumbrance_m")
+        raise ModelError(f"the messenger sags below the contact wire with encumbrance_m = {cat.encumbrance_m:g} m; "
+                         "increase encumbrance_m (or the messenger tension)", field="catenary.encumbrance_m")
 
     kd = cat.dropper_stiffness_N_m
     # extension e = e0 + (w_m - w_c); in the static state e = F / kd

@@ -180,6 +180,40 @@ def _spec_key(spec: RunSpec) -> Any:
     return (spec.solver, tuple(batch_key(cfg, v) for v in spec.speeds_km_h))
 
 
+def check_scheduler(address: str | None, timeout_s: float = 3.0) -> None:
+    """Refuse ``--backend dask`` without an installed Dask or a reachable scheduler, before a study
+    writes anything."""
+    import socket
+    from urllib.parse import urlparse
+
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError:
+        raise ConfigError("--backend dask needs the optional extra: pip install 'pantocli[dask]'") from None
+    if not address:
+        raise ConfigError("--backend dask needs --scheduler tcp://HOST:PORT (the address of a running Dask scheduler)")
+    u = urlparse(address if "://" in address else f"tcp://{address}")
+    if u.scheme != "tcp" or not u.hostname or not u.port:
+        raise ConfigError(f"--scheduler: {address!r} is not an address like tcp://HOST:PORT")
+    try:
+        socket.create_connection((u.hostname, u.port), timeout=timeout_s).close()
+    except OSError as exc:
+        raise ConfigError(f"--scheduler {address}: cannot reach the scheduler ({exc.strerror or exc}); is it "
+                          "running?") from None
+
+
+def stop_workers() -> None:
+    """Stop the worker processes now (on an interrupt or a termination signal), instead of
+    leaving them to finish their batches and idle out."""
+    try:
+        import joblib.externals.loky.reusable_executor as reusable
+    except ImportError:
+        return
+    executor = getattr(reusable, "_executor", None)
+    if executor is not None:
+        executor.shutdown(wait=False, kill_workers=True)
+
+
 @dataclass
 class Runner:
     """Executes runs in parallel, in batches, and hands the rows of each batch to ``on_result`` as
@@ -193,6 +227,8 @@ class Runner:
     quiet : no progress bar (it is also off when stderr is not a terminal).
     batch : runs per batch of the fast solver (None: chosen from the run count and the jobs;
         1: one run at a time).
+    log : where a line per tenth of the runs goes when stderr is not a terminal (CI logs: the
+        progress bar is off there).
     """
 
     jobs: int | None = None
@@ -200,6 +236,7 @@ class Runner:
     scheduler: str | None = None
     quiet: bool = False
     batch: int | None = None
+    log: Callable[[str], None] | None = None
 
     @property
     def n_jobs(self) -> int:
@@ -231,17 +268,23 @@ class Runner:
         if not specs:
             return []
         failures = 0
-        bar = tqdm(total=len(specs), desc=label, unit="run", disable=self.quiet or not sys.stderr.isatty(),
-                   file=sys.stderr)
+        tty = sys.stderr.isatty()
+        bar = tqdm(total=len(specs), desc=label, unit="run", disable=self.quiet or not tty, file=sys.stderr)
+        say = self.log if (self.log and not self.quiet and not tty) else None
+        t0 = time.perf_counter()
+        every = max(1, len(specs) // 10)
         client, ctx = self._context()
+        batches = plan_batches(specs, self.n_jobs, self.batch)
+        if say:
+            say(f"{label}: {len(specs)} run(s) in {len(batches)} batch(es) on {self.n_jobs} worker(s)")
         try:
             with ctx:
-                batches = plan_batches(specs, self.n_jobs, self.batch)
                 if self.n_jobs == 1 and self.backend == "loky":
                     it: Iterable[list[dict[str, Any]]] = (execute_many(b, self.batch) for b in batches)
                 else:
                     it = Parallel(n_jobs=self.n_jobs, return_as="generator_unordered")(
                         delayed(execute_many)(b, self.batch) for b in batches)
+                shown = 0
                 for done in it:
                     for row in done:
                         rows[row["run_id"]] = row
@@ -250,6 +293,10 @@ class Runner:
                         on_result(done)
                     bar.update(len(done))
                     bar.set_postfix(failed=failures)
+                    if say and (len(rows) - shown >= every or len(rows) == len(specs)):
+                        shown = len(rows)
+                        say(f"{label}: {len(rows)}/{len(specs)} runs done, {failures} failed, "
+                            f"{time.perf_counter() - t0:.0f} s")
         finally:
             bar.close()
             if client is not None:

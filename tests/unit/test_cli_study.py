@@ -108,7 +108,7 @@ BAD = {
                          "unknown response 'sigmaa'"),
     "unknown_statistic": (lambda d: d["responses"][0].__setitem__("statistic", "mean_force_N"),
                           "responses[0].statistic"),
-    "too_few_runs": (lambda d: d["steps"][2].__setitem__("design", "screening"), "too few"),
+    "too_few_runs": (lambda d: d["steps"][2].__setitem__("design", "screening"), "needs at least"),
 }
 
 
@@ -123,7 +123,7 @@ def test_bad_study_files_exit_2(tmp_path, tiny_study, case):
     assert "Traceback" not in res.output
 
 
-def test_failed_run_is_a_row_and_exit_1(tiny_study, tmp_path):
+def test_invalid_design_points_are_refused_before_any_run(tiny_study, tmp_path):
     data = yaml.safe_load(tiny_study.read_text())
     data["factors"][2].update({"low": -50.0, "high": 110.0})   # a negative damper is not a valid model
     data["steps"] = [{"type": "ccd", "name": "ccd", "factors": ["M1", "C2"]}]
@@ -134,10 +134,24 @@ def test_failed_run_is_a_row_and_exit_1(tiny_study, tmp_path):
     data["factors"][2].update({"low": 0.0, "high": 110.0})             # valid levels, but the star point at -alpha is not
     p.write_text(yaml.safe_dump(data))
     res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o"), "--jobs", "1"])
+    assert res.exit_code == 2, res.output
+    assert "steps[0] (ccd): 1 of 9 design points are not valid models; run 7" in res.output
+    assert "dampings_Ns_m" in res.output and not (tmp_path / "o").exists()
+
+
+def test_failed_run_is_a_row_and_exit_1(tiny_study, tmp_path):
+    """A design point that passes every check up front but whose model cannot be built (the star
+    point of a pre-sag factor puts droppers in compression) is a failed row; the study goes on."""
+    data = yaml.safe_load(tiny_study.read_text())
+    data["factors"][2] = {"name": "S", "path": "catenary.presag_m", "low": 0.10, "high": 0.25}
+    data["steps"] = [{"type": "ccd", "name": "ccd", "factors": ["M1", "S"]}]
+    p = tmp_path / "fail.yaml"
+    p.write_text(yaml.safe_dump(data))
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o"), "--jobs", "1"])
     assert res.exit_code == 1, res.output
     runs = pd.read_csv(tmp_path / "o" / "ccd" / "runs.csv")
     failed = runs[runs["status"] == "failed"]
-    assert len(failed) == 1 and "greater than or equal to 0" in failed["message"].iloc[0]
+    assert len(failed) == 1 and "in compression" in failed["message"].iloc[0]
     assert (runs["status"] == "ok").sum() == len(runs) - 1
     res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o"), "--jobs", "1", "--resume",
                                     "--allow-failures"])

@@ -105,7 +105,7 @@ def test_set_option_is_validated(tiny_path, tmp_path):
     res = CliRunner().invoke(main, ["simulate", str(tiny_path), "--set", "pantograph.masses_kg[0]=-2",
                                     "--out", str(tmp_path)])
     assert res.exit_code == 2
-    assert "(--set): pantograph.masses_kg[0]" in res.output
+    assert "error: --set pantograph.masses_kg[0]: Input should be greater than 0 (given -2)" in res.output
     res = CliRunner().invoke(main, ["simulate", str(tiny_path), "--set", "nonsense"])
     assert res.exit_code == 2 and "key=value" in res.output
 
