@@ -477,17 +477,31 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
     import pandas as pd
 
     from pantocli.errors import ConfigError
-    from pantocli.io.study_io import read_json
+    from pantocli.io.folders import check_target
+    from pantocli.io.tables import read_csv, read_json_file
     from pantocli.study.steps import fit_runs
 
     path = Path(runs_csv)
-    if not path.is_file():
-        raise ConfigError(f"{path}: no such file")
     info_path = path.parent / "design.json"
-    if not info_path.is_file():
+    if path.is_file() and not info_path.is_file():
         raise ConfigError(f"{info_path}: missing (fit-rsm needs the design's factor ranges beside runs.csv)")
+    info = read_json_file(info_path, "design file") if info_path.is_file() else None
+    names = [f["name"] for f in info["factors"]] if isinstance(info, dict) and "factors" in info else []
+    if info is not None and not names:
+        raise ConfigError(f"{info_path}: factors: missing (not a design.json written by panto)")
+    runs = read_csv(path, "runs table", required=[*names, *responses], numeric=names, min_rows=2)
+    ok = runs["status"] == "ok" if "status" in runs.columns else pd.Series(True, index=runs.index)
+    for r in responses:
+        vals = pd.to_numeric(runs[r], errors="coerce")
+        bad = ok & vals.isna()
+        if bad.any():
+            k = int(bad.to_numpy().nonzero()[0][0])
+            raise ConfigError(f"{path}: column {r!r}, row {k + 2}: {runs[r].iloc[k]!r} is not a number (status ok)")
+        runs[r] = vals
     out = Path(out_dir) if out_dir else path.parent
-    res = fit_runs(pd.read_csv(path), read_json(info_path), list(responses), out, str(path))
+    if out_dir:
+        check_target(out, "--out")
+    res = fit_runs(runs, info, list(responses), out, str(path))
     if not quiet:
         click.echo(f"wrote rsm.json, coefficients.csv, anova.csv to {out}/")
         for name, s in res.surfaces.items():
@@ -612,6 +626,8 @@ def receptance_cmd(config, fmax, points, measured, fit, bounds, seed, out_dir):
     from pantocli.config.loader import load_config, load_piece, read_yaml
     from pantocli.errors import ConfigError
     from pantocli.io.figures import save_figure
+    from pantocli.io.folders import check_target, result_folder
+    from pantocli.io.tables import read_csv
     from pantocli.io.writers import atomic_write, write_csv, write_json
     from pantocli.model.receptance import fit_receptance, receptance, resonances_Hz
     from pantocli.plot.figures import receptance_figure
@@ -621,40 +637,54 @@ def receptance_cmd(config, fmax, points, measured, fit, bounds, seed, out_dir):
     pan = load_piece(path, "pantograph") if "masses_kg" in data else load_config(path).pantograph
     if fit and not measured:
         raise ConfigError("--fit needs --measured FILE.csv")
+    lo = hi = None
+    if fit:
+        try:
+            lo, hi = (float(v) for v in bounds.split(","))
+        except ValueError:
+            raise ConfigError(f"--bounds: {bounds!r} must be two factors like 0.5,2.0") from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < 1 < hi <= 100):
+            raise ConfigError(f"--bounds: {bounds!r}: each fitted value ranges from lo to hi times its start, so "
+                              "0 < lo < 1 < hi <= 100 (e.g. 0.5,2.0)")
     out = Path(out_dir) if out_dir else Path("results") / "receptance" / path.stem
+    check_target(out, "--out" if out_dir else "result folder")
     f = np.linspace(fmax / points, fmax, points)
     meas = None
     if measured:
-        meas = pd.read_csv(measured)
-        need = {"frequency_Hz", "magnitude_m_N"}
-        if not need <= set(meas.columns):
-            raise ConfigError(f"{measured}: needs columns frequency_Hz and magnitude_m_N (optional phase_deg); "
-                              f"given {', '.join(meas.columns)}")
-        write_csv(out / "measured.csv", meas)
+        meas = read_csv(measured, "measured receptance", required=["frequency_Hz", "magnitude_m_N"], min_rows=5)
+        if "phase_deg" in meas.columns:
+            meas = read_csv(measured, "measured receptance", required=["frequency_Hz", "magnitude_m_N", "phase_deg"],
+                            min_rows=5)
+        if (meas["frequency_Hz"] <= 0).any() or (meas["magnitude_m_N"] <= 0).any():
+            col = "frequency_Hz" if (meas["frequency_Hz"] <= 0).any() else "magnitude_m_N"
+            k = int((meas[col] <= 0).to_numpy().nonzero()[0][0])
+            raise ConfigError(f"{measured}: column {col!r}, row {k + 2}: {meas[col].iloc[k]:g} must be positive")
     H = receptance(pan, f)
     table = pd.DataFrame({"frequency_Hz": f, "magnitude_m_N": np.abs(H), "phase_deg": np.degrees(np.angle(H))})
     res_hz = resonances_Hz(pan, fmax)
     fitted_H = None
     meta = {"title": f"receptance of {pan.name}", "pantograph": pan.model_dump(), "resonances_Hz": res_hz}
+    r = None
     if fit:
-        try:
-            lo, hi = (float(v) for v in bounds.split(","))
-        except ValueError:
-            raise ConfigError(f"--bounds: '{bounds}' must be two factors like 0.5,2.0") from None
         r = fit_receptance(pan, meas["frequency_Hz"], meas["magnitude_m_N"], meas.get("phase_deg"), (lo, hi), seed)
         fitted_H = receptance(r.pantograph, f)
         table["fitted_magnitude_m_N"] = np.abs(fitted_H)
         table["fitted_phase_deg"] = np.degrees(np.angle(fitted_H))
-        text = "# fitted by `panto receptance --fit` to " + str(measured) + "\n" + _yaml.safe_dump(
-            r.pantograph.model_dump(mode="json"), sort_keys=False)
-        atomic_write(out / "fitted_pantograph.yaml", lambda fh: fh.write(text))
         meta.update({"fitted": r.pantograph.model_dump(), "fit_rms_log_magnitude": r.rms_log_magnitude,
                      "fit_success": r.success, "fitted_resonances_Hz": resonances_Hz(r.pantograph, fmax)})
-    write_csv(out / "receptance.csv", table)
-    write_json(out / "receptance.json", meta)
-    save_figure(receptance_figure(f, H, res_hz, meta["title"], meas, fitted_H), out / "receptance")
+    with result_folder(out, {"kind": "receptance", "config_file": str(path.resolve())},
+                       "--out" if out_dir else "result folder") as stage:
+        if meas is not None:
+            write_csv(stage / "measured.csv", meas)
+        if r is not None:
+            text = "# fitted by `panto receptance --fit` to " + str(measured) + "\n" + _yaml.safe_dump(
+                r.pantograph.model_dump(mode="json"), sort_keys=False)
+            atomic_write(stage / "fitted_pantograph.yaml", lambda fh: fh.write(text))
+        write_csv(stage / "receptance.csv", table)
+        write_json(stage / "receptance.json", meta)
+        save_figure(receptance_figure(f, H, res_hz, meta["title"], meas, fitted_H), stage / "receptance")
     click.echo(f"{pan.name}: resonances below {fmax:g} Hz: " + (", ".join(f"{v:.3f} Hz" for v in res_hz) or "none"))
-    if fit:
+    if r is not None:
         p = r.pantograph
         click.echo(f"fitted: masses {np.round(p.masses_kg, 4).tolist()} kg, stiffnesses "
                    f"{np.round(p.stiffnesses_N_m, 1).tolist()} N/m, dampings {np.round(p.dampings_Ns_m, 3).tolist()} N s/m "

@@ -12,6 +12,7 @@ Fit: the masses, stiffnesses and dampings that are non-zero in the starting pant
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,8 +98,10 @@ def fit_receptance(start: PantographConfig, freq_Hz, magnitude_m_N, phase_deg=No
             r = np.concatenate([r, np.angle(np.exp(1j * d))])
         return r
 
+    # scipy >= 1.15 names the seed `rng`; older releases (the floor is 1.11) call it `seed`
+    seed_kw = "rng" if "rng" in inspect.signature(differential_evolution).parameters else "seed"
     de = differential_evolution(lambda x: float(np.sum(resid(x) ** 2)), list(zip(lo, hi, strict=True)),
-                                rng=seed, maxiter=200, popsize=15, tol=1e-4, polish=False, init="sobol")
+                                maxiter=200, popsize=15, tol=1e-4, polish=False, init="sobol", **{seed_kw: seed})
     ls = least_squares(resid, de.x, bounds=(lo, hi), x_scale=1.0, xtol=1e-12, ftol=1e-12)
     v = _with(start, free, np.exp(ls.x))
     fitted = start.model_copy(update={**v, "name": name or f"{start.name} (fitted)"})

@@ -805,7 +805,7 @@ def active_sets(c, cat, pan, st, cor, rec, step, max_iter):
 # the time loop
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, fastmath=_FM, nogil=True)
 def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter):
     """Every step of every lane (stages 1-4 of the module docstring). Returns the number of steps
     done (all of them unless every lane failed)."""

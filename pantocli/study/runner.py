@@ -86,11 +86,37 @@ def _failure_message(exc: BaseException) -> str:
     return msg
 
 
-def execute_many(specs: list[RunSpec], max_batch: int | None = None) -> list[dict[str, Any]]:
+_WATCHING = False
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """In a worker process: exit as soon as the study that started it is gone (killed with
+    SIGKILL, say), instead of finishing its queue and idling for minutes. A daemon thread checks
+    the parent once a second; the solver releases the GIL, so this works mid-batch too."""
+    global _WATCHING
+    if _WATCHING or os.getpid() == parent_pid:
+        return
+    _WATCHING = True
+    import threading
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="pantocli-parent-watch", daemon=True).start()
+
+
+def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid: int | None = None) \
+        -> list[dict[str, Any]]:
     """Run specs; never raises (a failure is a row). Their (config, speed) points that share a
     mesh, speed and time step go through the fast solver as the lanes of one batch (at most
     ``max_batch`` lanes; 1: one run at a time); a failed lane fails its row only."""
     from pantocli.simulation import simulate_points
+
+    if parent_pid is not None:
+        _watch_parent(parent_pid)
 
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
@@ -283,7 +309,7 @@ class Runner:
                     it: Iterable[list[dict[str, Any]]] = (execute_many(b, self.batch) for b in batches)
                 else:
                     it = Parallel(n_jobs=self.n_jobs, return_as="generator_unordered")(
-                        delayed(execute_many)(b, self.batch) for b in batches)
+                        delayed(execute_many)(b, self.batch, os.getpid()) for b in batches)
                 shown = 0
                 for done in it:
                     for row in done:

@@ -19,15 +19,17 @@
 
 from __future__ import annotations
 
+from pathlib import PurePath
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
+from pantocli.config.schema import RunName
 from pantocli.post.statistics import STATISTIC_NAMES
 
 
 class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Factor(_Frozen):
@@ -152,15 +154,26 @@ class SweepStep(_Step):
 Step = Annotated[PlackettBurmanStep | CCDStep | FitRSMStep | OptimiseDEStep | SweepStep, Field(discriminator="type")]
 
 
+def _relative_out(v: str | None) -> str | None:
+    if v is None:
+        return v
+    p = PurePath(v)
+    if not v.strip() or p.is_absolute() or ".." in p.parts or any(ord(c) < 32 for c in v):
+        raise ValueError("must be a relative folder below the working directory (no leading /, no ..); give an "
+                         "absolute folder on the command line with --out")
+    return v
+
+
 class StudyConfig(_Frozen):
     """A whole study; ``steps`` run in order, each in its own subfolder."""
 
-    name: str
+    name: RunName = Field(description="Names the default output folder results/studies/<name>.")
     base_config: str = Field(description="Run file, relative to the study file.")
     seed: Annotated[int, Field(ge=0)] = 12345
     jobs: Annotated[int, Field(ge=1)] | None = Field(default=None, description="Default: all cores.")
     solver: Literal["fast", "reference"] = "fast"
-    out: str | None = Field(default=None, description="Output folder; default results/studies/<name>.")
+    out: Annotated[str | None, AfterValidator(_relative_out)] = Field(
+        default=None, description="Output folder, relative to the working directory; default results/studies/<name>.")
     factors: list[Factor] = Field(min_length=1)
     responses: list[Response] = Field(min_length=1)
     steps: list[Step] = Field(min_length=1)

@@ -150,6 +150,9 @@ def plackett_burman_step(ctx: StudyContext, step: PlackettBurmanStep) -> tuple[D
         raise ConfigError(f"{ctx.study.path}: steps ({step.folder}).runs: {exc}") from None
     out = run_design(ctx, step, "plackett-burman", coded, names, {})
     ok = out.runs["status"] == "ok"
+    if int(ok.sum()) < len(names) + 1:
+        raise StudyError(f"{out.folder / 'runs.csv'}: only {int(ok.sum())} of {len(ok)} runs succeeded; the main effects "
+                         f"of {len(names)} factors need at least {len(names) + 1} (see the failed rows' messages)")
     lo, hi, _ = _factor_table(ctx, names)
     c, d = (lo + hi) / 2, (hi - lo) / 2
     rows = []
