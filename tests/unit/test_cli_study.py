@@ -162,6 +162,7 @@ def _strip(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns=["wall_time_s"]).reset_index(drop=True)
 
 
+@pytest.mark.slow
 def test_killed_study_resumes_without_rerunning(tiny_study, tmp_path):
     """Kill a study part-way (SIGKILL), resume it: finished runs are not rerun (their rows, wall time
     included, are unchanged) and the table equals an uninterrupted run's."""

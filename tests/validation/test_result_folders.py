@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from click.testing import CliRunner
 
 from pantocli.cli import main
@@ -65,6 +66,7 @@ def test_two_runs_into_one_folder_leave_one_run_whole(tmp_path):
     assert _state(out) in {(200.0,), (210.0, 220.0, 230.0)}
 
 
+@pytest.mark.slow
 def test_a_killed_run_leaves_the_previous_folder_or_the_new_one(tmp_path):
     out = tmp_path / "out"
     first = _panto("simulate", str(DATA / "tiny.yaml"), "--out", str(out), "--speed-km-h", "200", "--quiet")
