@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -13,8 +12,6 @@ from pantocli.config.loader import apply_overrides, format_validation_error, loa
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError
 from pantocli.study.schema import StudyConfig
-
-STUDY_ROOT = Path(__file__).resolve().parents[2] / "studies"
 
 
 @dataclass(frozen=True)
@@ -30,14 +27,10 @@ class Study:
 
 
 def resolve_study_path(name: str | Path) -> Path:
-    p = Path(name)
-    for cand in (p, Path("studies") / p, Path("studies") / f"{p}.yaml", STUDY_ROOT / p, STUDY_ROOT / f"{p}.yaml"):
-        if cand.is_file():
-            return cand
-    known = sorted(q.stem for q in STUDY_ROOT.glob("*.yaml"))
-    hint = difflib.get_close_matches(str(name), known, n=1)
-    raise ConfigError(f"{name}: no such study file (known: {', '.join(known)})"
-                      + (f"; did you mean '{hint[0]}'?" if hint else ""))
+    """A study file: a path, or a name in ./studies or the shipped studies (pantocli.resources)."""
+    from pantocli.resources import study_file
+
+    return study_file(str(name))
 
 
 def get_path(data: dict[str, Any], path: str) -> Any:
@@ -53,7 +46,7 @@ def get_path(data: dict[str, Any], path: str) -> Any:
 def load_study(name: str | Path) -> Study:
     path = resolve_study_path(name)
     data = read_yaml(path)
-    text = path.read_text()
+    text = path.read_text(encoding="utf-8")
     try:
         cfg = StudyConfig.model_validate(data)
     except ValidationError as exc:
