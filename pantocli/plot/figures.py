@@ -227,3 +227,121 @@ def receptance_figure(freq_Hz: np.ndarray, H: np.ndarray, resonances_Hz: list[fl
         ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+# --- global steps: Morris, Sobol', NSGA-II, uncertainty -------------------------------------------
+
+def morris_figure(table: pd.DataFrame, response: str) -> Figure:
+    """mu* against sigma (Morris): far right is influential, high up interacting or non-linear."""
+    t = table[table["response"] == response]
+    fig, ax = _fig((6.5, 5.0))
+    ax.errorbar(t["mu_star"], t["sigma"], xerr=t["mu_star_conf"],
+                yerr=[t["sigma"] - t["sigma_lo"], t["sigma_hi"] - t["sigma"]], fmt="o", color="C0", ecolor="0.6",
+                capsize=3)
+    for _, r in t.iterrows():
+        ax.annotate(r["factor"], (r["mu_star"], r["sigma"]), textcoords="offset points", xytext=(5, 5))
+    lim = max(float(t["mu_star"].max()), float(t["sigma"].max()), 1e-12) * 1.15
+    ax.plot([0, lim], [0, lim], "k:", lw=1, label="sigma = mu*")
+    ax.set_xlim(0, lim)
+    ax.set_ylim(0, lim)
+    ax.set_xlabel(f"mu* (mean |elementary effect| of {response}, per unit scaled range)")
+    ax.set_ylabel("sigma (spread of the elementary effects)")
+    ax.set_title(f"Morris screening of {response}")
+    ax.legend(loc="upper left")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def sobol_figure(table: pd.DataFrame, response: str) -> Figure:
+    """First-order and total Sobol' indices with their confidence intervals, ranked by ST."""
+    t = table[table["response"] == response].sort_values("ST", ascending=False)
+    fig, ax = _fig((7.0, 4.5))
+    x = np.arange(len(t))
+    ax.bar(x - 0.2, t["S1"], 0.4, yerr=t["S1_conf"], capsize=3, label="S1 (alone)", color="C0")
+    ax.bar(x + 0.2, t["ST"], 0.4, yerr=t["ST_conf"], capsize=3, label="ST (with interactions)", color="C1")
+    ax.set_xticks(x, t["factor"])
+    ax.set_ylabel("share of the variance")
+    ax.set_title(f"Sobol' indices of {response}")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.legend()
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    return fig
+
+
+def pareto_front_figure(outcome) -> Figure:
+    """Two objectives: every evaluated point, the feasible ones and the front, the reference designs
+    marked. More: parallel coordinates of the front (each objective scaled to its range)."""
+    info, ev, front = outcome.info, outcome.evaluations, outcome.pareto
+    objs = [o["output"] for o in info["objectives"]]
+    marked = pd.DataFrame(info.get("marked") or [])
+    if len(objs) == 2:
+        fig, ax = _fig((6.5, 5.2))
+        ok = ev[ev["status"] == "ok"]
+        feas = ok[ok["feasible"].astype(bool)]
+        ax.plot(ok[objs[0]], ok[objs[1]], ".", color="0.75", label="evaluated, infeasible" if len(feas) < len(ok)
+                else "evaluated")
+        if len(feas) < len(ok):
+            ax.plot(feas[objs[0]], feas[objs[1]], ".", color="C0", label="evaluated, feasible")
+        if len(front):
+            f = front.sort_values(objs[0])
+            ax.plot(f[objs[0]], f[objs[1]], "o-", color="C3", label="Pareto front")
+        for k, (_, m) in enumerate(marked.iterrows()):
+            if m.get("status") == "ok":
+                ax.plot(m[objs[0]], m[objs[1]], "*" if k == 0 else "D", ms=13 if k == 0 else 8, mec="k",
+                        color="gold" if k == 0 else "C2", label=m["design"])
+        ax.set_xlabel(objs[0])
+        ax.set_ylabel(objs[1])
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.set_title("NSGA-II: the Pareto front" + ("" if len(front) else " (no feasible design)"))
+    else:
+        fig, ax = _fig((7.5, 4.8))
+        data = front if len(front) else ev[ev["status"] == "ok"]
+        lo, hi = data[objs].min(), data[objs].max()
+        span = (hi - lo).replace(0, 1.0)
+        for _, r in data.iterrows():
+            ax.plot(range(len(objs)), ((r[objs] - lo) / span).to_numpy(float), "-", color="C3", alpha=0.5)
+        for _, m in marked.iterrows():
+            if m.get("status") == "ok":
+                ax.plot(range(len(objs)), ((m[objs] - lo) / span).to_numpy(float), "k--", lw=2, label=m["design"])
+        ax.set_xticks(range(len(objs)), objs, rotation=20)
+        ax.set_ylabel("scaled to the front's range")
+        ax.set_title("NSGA-II: the Pareto front in parallel coordinates")
+        if len(marked):
+            ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def hypervolume_figure(hv: pd.DataFrame) -> Figure:
+    fig, ax = _fig((6.0, 4.0))
+    ax.plot(hv["generation"], hv["hypervolume"], "o-")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("hypervolume of the front")
+    ax.set_title("NSGA-II convergence")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def uncertainty_figure(outcome) -> Figure:
+    outs = list(outcome.table["response"])
+    cols = min(3, max(1, len(outs)))
+    rows = int(np.ceil(len(outs) / cols))
+    fig, axes = _fig((4.2 * cols, 3.4 * rows), rows, cols, squeeze=False)
+    ok = outcome.samples[outcome.samples["status"] == "ok"]
+    for ax in axes.ravel()[len(outs):]:
+        ax.axis("off")
+    for ax, (_, r) in zip(axes.ravel(), outcome.table.iterrows(), strict=False):
+        v = ok[r["response"]].to_numpy(float)
+        ax.hist(v[np.isfinite(v)], bins=min(40, max(8, len(v) // 8)), color="C0", alpha=0.8)
+        for q, style in (("p5", ":"), ("p50", "-"), ("p95", ":")):
+            ax.axvline(r[q], color="k", ls=style, lw=1)
+        ax.set_title(f"{r['response']}: {r['mean']:.4g} +/- {r['std']:.2g}", fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"uncertainty of the {outcome.info['design']} ({outcome.info['samples']} samples)")
+    fig.tight_layout()
+    return fig

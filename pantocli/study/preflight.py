@@ -61,7 +61,7 @@ def _design_points(study: Study, names: list[str], coded: np.ndarray) -> list[di
 def _response_speeds(study: Study, names: list[str] | None) -> list[float]:
     cfg = study.config
     rs = [cfg.response(n) for n in names] if names else list(cfg.responses)
-    return sorted({r.speed_km_h for r in rs})
+    return sorted({v for r in rs for v in r.speeds})
 
 
 def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,

@@ -59,12 +59,34 @@ class Factor(_Frozen):
 
 
 class Response(_Frozen):
-    """A statistic of summary.json at one speed, for one pantograph."""
+    """A statistic of summary.json for one pantograph, at one speed or aggregated over several
+    (``speeds_km_h`` with ``aggregate``: the max, min or mean over them, or ``each``: one value
+    per speed, named ``<name>@<v>kmh``)."""
 
-    name: str
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", max_length=60,
+                      description="Used in tables and as a column name: letters, digits, _.")
     statistic: Literal[STATISTIC_NAMES] = Field(description="A key of a pantograph's statistics.")  # type: ignore[valid-type]
-    speed_km_h: Annotated[float, Field(gt=0)]
+    speed_km_h: Annotated[float, Field(gt=0)] | None = None
+    speeds_km_h: list[Annotated[float, Field(gt=0)]] | None = Field(default=None, min_length=1)
+    aggregate: Literal["max", "min", "mean", "each"] = Field(default="max", description="Over speeds_km_h.")
     pantograph: Annotated[int, Field(ge=1)] = Field(default=1, description="1 = leading.")
+
+    @model_validator(mode="after")
+    def _one_speed_field(self) -> Response:
+        if (self.speed_km_h is None) == (self.speeds_km_h is None):
+            raise ValueError("give speed_km_h, or speeds_km_h (with aggregate: max, min, mean or each)")
+        return self
+
+    @property
+    def speeds(self) -> tuple[float, ...]:
+        return (self.speed_km_h,) if self.speed_km_h is not None else tuple(self.speeds_km_h or ())
+
+    @property
+    def outputs(self) -> list[str]:
+        """The names of the values this response gives: itself, or one per speed with ``each``."""
+        if self.speeds_km_h is not None and self.aggregate == "each":
+            return [f"{self.name}@{v:g}kmh" for v in self.speeds_km_h]
+        return [self.name]
 
 
 class _Step(_Frozen):
@@ -151,7 +173,139 @@ class SweepStep(_Step):
     variants: list[Variant] = Field(default_factory=lambda: [Variant(name="original")])
 
 
-Step = Annotated[PlackettBurmanStep | CCDStep | FitRSMStep | OptimiseDEStep | SweepStep, Field(discriminator="type")]
+class _GlobalStep(_Step):
+    factors: list[str] | None = Field(default=None, description="Factor names; default: all.")
+    objective: Literal["simulator", "surface"] = Field(default="simulator", description="Evaluate on the FE "
+                                                       "model, or on the surfaces of a fit-rsm step.")
+    surface: str | None = Field(default=None, description="Name of the fit-rsm step (objective: surface).")
+
+    @model_validator(mode="after")
+    def _surface_named(self):
+        if self.objective == "surface" and not self.surface:
+            raise ValueError("objective: surface needs `surface:` (the name of a fit-rsm step)")
+        return self
+
+
+class MorrisStep(_GlobalStep):
+    """Morris elementary effects (SALib): r trajectories of k + 1 points on a p-level grid."""
+
+    type: Literal["morris"]
+    responses: list[str] | None = None
+    trajectories: Annotated[int, Field(ge=2, le=1000)] = Field(default=10, description="r, trajectories run.")
+    levels: Annotated[int, Field(ge=2, le=20, multiple_of=2)] = Field(default=4, description="p, grid levels (even).")
+    optimal_trajectories: Annotated[int, Field(ge=2)] | None = Field(
+        default=None, description="Run this many of `candidates` trajectories, chosen for spread (Campolongo).")
+    candidates: Annotated[int, Field(ge=3, le=1000)] | None = Field(default=None, description="Trajectories to "
+                                                                    "choose the optimal ones from.")
+    resamples: Annotated[int, Field(ge=10, le=100_000)] = 1000
+    conf_level: Annotated[float, Field(gt=0.5, lt=1.0)] = 0.95
+
+    @model_validator(mode="after")
+    def _optimal(self) -> MorrisStep:
+        if self.optimal_trajectories is not None:
+            if self.candidates is None or self.candidates <= self.optimal_trajectories:
+                raise ValueError(f"optimal_trajectories ({self.optimal_trajectories}) needs `candidates`, more "
+                                 "trajectories to choose from (e.g. 4 times as many)")
+            if self.optimal_trajectories != self.trajectories:
+                raise ValueError("with optimal_trajectories, give trajectories the same number (the ones run)")
+        return self
+
+
+class SobolStep(_GlobalStep):
+    """Sobol' indices (SALib, Saltelli's sampling): first order, total, optionally second order."""
+
+    type: Literal["sobol"]
+    responses: list[str] | None = None
+    n: Annotated[int, Field(ge=2, le=1 << 20)] = Field(default=64, description="Base sample N, a power of two: "
+                                                       "N (k + 2) runs, N (2k + 2) with second order.")
+    second_order: bool = False
+    resamples: Annotated[int, Field(ge=10, le=100_000)] = 1000
+    conf_level: Annotated[float, Field(gt=0.5, lt=1.0)] = 0.95
+
+    @model_validator(mode="after")
+    def _power_of_two(self) -> SobolStep:
+        if self.n & (self.n - 1):
+            raise ValueError(f"n: {self.n} is not a power of two; Sobol' sequences (SALib) need one: "
+                             f"{1 << (self.n.bit_length() - 1)} or {1 << self.n.bit_length()}")
+        return self
+
+
+class Objective(_Frozen):
+    response: str
+    minimise: bool = True
+
+
+class NSGA2Step(_GlobalStep):
+    """Multi-objective optimisation (pymoo's NSGA-II): the Pareto front of two or more objectives."""
+
+    type: Literal["nsga2"]
+    objectives: list[Objective] = Field(min_length=1, description="Two or more values in all (a response with "
+                                        "aggregate: each gives one per speed).")
+    constraints: list[Constraint] = Field(default_factory=list)
+    population: Annotated[int, Field(ge=4, le=10_000)] = 40
+    generations: Annotated[int, Field(ge=1, le=10_000)] = 25
+    reference_point: list[float] | None = Field(default=None, description="Hypervolume reference (one value per "
+                                                "objective, minimised sense); default: 1.1 x the worst of the "
+                                                "first generation's feasible points.")
+
+
+class Scatter(_Frozen):
+    sd_percent: Annotated[float, Field(gt=0, lt=50)] | None = None
+    percent: Annotated[float, Field(gt=0, lt=100)] | None = None
+
+
+class Tolerance(_Frozen):
+    """Production scatter of one factor around the design value: normal (sd in % of the value) or
+    uniform (+/- % of the value)."""
+
+    factor: str
+    normal: Scatter | None = None
+    uniform: Scatter | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Tolerance:
+        if (self.normal is None) == (self.uniform is None):
+            raise ValueError("give normal: {sd_percent: ...} or uniform: {percent: ...}")
+        if self.normal is not None and self.normal.sd_percent is None:
+            raise ValueError("normal needs sd_percent")
+        if self.uniform is not None and self.uniform.percent is None:
+            raise ValueError("uniform needs percent")
+        return self
+
+
+class DesignRef(_Frozen):
+    """The design to scatter around: the original, a DE optimum, a Pareto point, or given values."""
+
+    original: bool | None = None
+    from_optimum: str | None = Field(default=None, description="Name of an optimise-de step.")
+    from_pareto: str | None = Field(default=None, description="Name of an nsga2 step.")
+    pick: str | None = Field(default=None, description="Which Pareto point: 'min:<objective>' or a row number.")
+    set: dict[str, float] | None = Field(default=None, description="Factor name -> value.")
+
+    @model_validator(mode="after")
+    def _one(self) -> DesignRef:
+        given = [x for x in (self.original, self.from_optimum, self.from_pareto, self.set) if x]
+        if len(given) != 1:
+            raise ValueError("give one of original: true, from_optimum, from_pareto (with pick) or set")
+        if self.from_pareto and not self.pick:
+            raise ValueError("from_pareto needs pick: 'min:<objective>' or a row number of pareto.csv")
+        return self
+
+
+class UncertaintyStep(_GlobalStep):
+    """Monte Carlo or Latin hypercube over tolerances around a design: the spread of each response and
+    the probability of failing each EN 50119 check."""
+
+    type: Literal["uncertainty"]
+    design: DesignRef = Field(default_factory=lambda: DesignRef(original=True))
+    tolerances: list[Tolerance] = Field(min_length=1)
+    samples: Annotated[int, Field(ge=2, le=1_000_000)] = 200
+    method: Literal["latin-hypercube", "monte-carlo"] = "latin-hypercube"
+    responses: list[str] | None = None
+
+
+Step = Annotated[PlackettBurmanStep | CCDStep | FitRSMStep | OptimiseDEStep | SweepStep | MorrisStep | SobolStep
+                 | NSGA2Step | UncertaintyStep, Field(discriminator="type")]
 
 
 def _relative_out(v: str | None) -> str | None:
@@ -196,10 +350,39 @@ class StudyConfig(_Frozen):
             rs = list(getattr(st, "responses", None) or [])
             if isinstance(st, OptimiseDEStep):
                 rs += [st.response] + [c.response for c in st.constraints]
+                for n in [st.response] + [c.response for c in st.constraints]:
+                    r = next((x for x in self.responses if x.name == n), None)
+                    if r is not None and len(r.outputs) > 1:
+                        problems.append(f"{where}: response '{n}' has one value per speed (aggregate: each); DE "
+                                        "needs one number: aggregate it (max, min or mean) or use an nsga2 step")
+            if isinstance(st, NSGA2Step):
+                rs += [o.response for o in st.objectives] + [c.response for c in st.constraints]
+                n_obj = sum(len(next((x for x in self.responses if x.name == o.response), Response(
+                    name="x", statistic="std_contact_force_N", speed_km_h=1.0)).outputs) for o in st.objectives)
+                if n_obj < 2:
+                    problems.append(f"{where}.objectives: {n_obj} objective value(s); NSGA-II needs two or more "
+                                    "(for one, use optimise-de)")
+                if st.reference_point is not None and len(st.reference_point) != n_obj:
+                    problems.append(f"{where}.reference_point: {len(st.reference_point)} value(s) for {n_obj} "
+                                    "objectives")
+            if isinstance(st, UncertaintyStep):
+                for j, t in enumerate(st.tolerances):
+                    if t.factor not in fnames:
+                        problems.append(f"{where}.tolerances[{j}].factor: unknown factor '{t.factor}' (known: "
+                                        f"{', '.join(fnames)})")
+                for n in (st.design.set or {}):
+                    if n not in fnames:
+                        problems.append(f"{where}.design.set: unknown factor '{n}' (known: {', '.join(fnames)})")
             for n in rs:
                 if n not in rnames:
                     problems.append(f"{where}: unknown response '{n}' (known: {', '.join(rnames)})")
             refs = []
+            if isinstance(st, _GlobalStep) and st.objective == "surface" and st.surface:
+                refs.append(("surface", st.surface, ("fit-rsm",)))
+            if isinstance(st, UncertaintyStep) and st.design.from_optimum:
+                refs.append(("design.from_optimum", st.design.from_optimum, ("optimise-de",)))
+            if isinstance(st, UncertaintyStep) and st.design.from_pareto:
+                refs.append(("design.from_pareto", st.design.from_pareto, ("nsga2",)))
             if isinstance(st, FitRSMStep):
                 refs.append(("design", st.design, ("plackett-burman", "ccd")))
             if isinstance(st, OptimiseDEStep) and st.objective == "surface" and st.surface:

@@ -21,6 +21,7 @@ from pantocli.io.writers import write_json
 from pantocli.study import designs, rsm
 from pantocli.study.load import Study
 from pantocli.study.optimise import DEResult, DESettings, SurfaceObjective, minimise, penalised
+from pantocli.study.responses import add_responses, outputs_of, speeds_of
 from pantocli.study.runner import Runner, RunSpec, execute, stat_column
 from pantocli.study.schema import (
     CCDStep,
@@ -46,6 +47,20 @@ class StudyContext:
     resume: bool = False
     log: Callable[[str], None] = field(default=lambda s: None)
     failures: int = 0
+    state: dict[str, Any] = field(default_factory=dict)   # step name -> its outcome, in memory
+
+    def outcome(self, name: str) -> Any:
+        """The outcome of an earlier step: in memory when this run made it, else read from its folder
+        (a resumed or single-step run) through the step type's reader."""
+        if name not in self.state:
+            from pantocli.study.registry import step_type
+
+            step = next(s for s in self.study.config.steps if s.folder == name)
+            reader = step_type(step.type).read
+            if reader is None:
+                raise StudyError(f"{self.out / name}: the outcome of step '{name}' cannot be read back; run it first")
+            self.state[name] = reader(self.out / name)
+        return self.state[name]
 
     @property
     def base_dict(self) -> dict[str, Any]:
@@ -61,13 +76,7 @@ def _responses(ctx: StudyContext, names: list[str] | None) -> list[Response]:
 
 
 def _speeds(responses: list[Response]) -> tuple[float, ...]:
-    return tuple(sorted({r.speed_km_h for r in responses}))
-
-
-def add_responses(row: dict[str, Any], responses: list[Response]) -> dict[str, Any]:
-    for r in responses:
-        row[r.name] = row.get(stat_column(r.statistic, r.speed_km_h, r.pantograph), float("nan"))
-    return row
+    return speeds_of(responses)
 
 
 def _spec(ctx: StudyContext, run_id: str, values: dict[str, float], speeds: tuple[float, ...],
@@ -156,17 +165,17 @@ def plackett_burman_step(ctx: StudyContext, step: PlackettBurmanStep) -> tuple[D
     lo, hi, _ = _factor_table(ctx, names)
     c, d = (lo + hi) / 2, (hi - lo) / 2
     rows = []
-    for r in _responses(ctx, step.responses):
-        y = out.runs.loc[ok, r.name].to_numpy(float)
+    for name in outputs_of(_responses(ctx, step.responses)):
+        y = out.runs.loc[ok, name].to_numpy(float)
         beta, _ = rsm.main_effects(out.coded[ok.to_numpy()], y)
         b = beta[1:]
         order = np.argsort(-np.abs(b))
         rank = np.empty(len(b), int)
         rank[order] = np.arange(1, len(b) + 1)
-        rows.append({"response": r.name, "factor": "intercept", "coef_coded": beta[0], "effect": float("nan"),
+        rows.append({"response": name, "factor": "intercept", "coef_coded": beta[0], "effect": float("nan"),
                      "coef_physical": beta[0] - float(np.sum(b * c / d)), "rank": 0})
         for j, n in enumerate(names):
-            rows.append({"response": r.name, "factor": n, "coef_coded": b[j], "effect": 2 * b[j],
+            rows.append({"response": name, "factor": n, "coef_coded": b[j], "effect": 2 * b[j],
                          "coef_physical": b[j] / d[j], "rank": int(rank[j])})
     effects = pd.DataFrame(rows)
     write_table(out.folder / "effects.csv", effects)
@@ -229,12 +238,18 @@ def load_surfaces(path: Path) -> dict[str, rsm.ResponseSurface]:
     return {k: rsm.ResponseSurface.from_dict(v) for k, v in read_json(path)["models"].items()}
 
 
+def read_fit(folder: Path) -> FitOutcome:
+    return FitOutcome(folder=folder, surfaces=load_surfaces(folder / "rsm.json"))
+
+
 def fit_rsm_step(ctx: StudyContext, step: FitRSMStep) -> FitOutcome:
     src = ctx.out / step.design
     if not (src / "runs.csv").is_file():
         raise StudyError(f"{src / 'runs.csv'}: missing (run the '{step.design}' step first)")
     info = read_json(src / "design.json")
-    names = step.responses or [r["name"] for r in info["responses"]]
+    cfg = ctx.study.config
+    names = outputs_of([cfg.response(n) for n in step.responses]) if step.responses else \
+        [o for r in info["responses"] for o in (Response.model_validate(r).outputs)]
     folder = ctx.folder(step)
     started = now_iso()
     out = fit_runs(pd.read_csv(src / "runs.csv"), info, names, folder, str(src / "runs.csv"))
@@ -308,8 +323,16 @@ def _de_settings(step: OptimiseDEStep, seed: int) -> DESettings:
 class OptimiseOutcome:
     folder: Path
     factors: list[str]
-    result: DEResult
+    result: DEResult | None        # None when read back from optimum.json
     optimum: dict[str, Any]
+
+
+def read_optimum(folder: Path) -> OptimiseOutcome:
+    path = folder / "optimum.json"
+    if not path.is_file():
+        raise StudyError(f"{path}: missing (run the optimise-de step first)")
+    opt = read_json(path)
+    return OptimiseOutcome(folder=folder, factors=list(opt["x"]), result=None, optimum=opt)
 
 
 def optimise_step(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | None = None) -> OptimiseOutcome:
@@ -454,10 +477,10 @@ def sweep_step(ctx: StudyContext, step: SweepStep) -> SweepOutcome:
     return SweepOutcome(folder=folder, table=table, admissible=admissible)
 
 
-STEP_TYPES = {"plackett-burman": plackett_burman_step, "ccd": ccd_step, "fit-rsm": fit_rsm_step,
-              "optimise-de": optimise_step, "sweep": sweep_step}
-
-
 def run_step(ctx: StudyContext, step) -> Any:
-    return STEP_TYPES[step.type](ctx, step)
+    """Run one step through its registered type; its outcome is kept in the study's state."""
+    from pantocli.study.registry import step_type
 
+    out = step_type(step.type).run(ctx, step)
+    ctx.state[step.folder] = out
+    return out

@@ -1,0 +1,215 @@
+"""The ``nsga2`` step: the Pareto front of two or more objectives, with pymoo's NSGA-II.
+
+Objectives are responses (a response with ``aggregate: each`` gives one objective per speed:
+sigma at 305 and at 380 km/h); constraints are responses with a max or min (the EN 50119 limits at
+every listed speed: Fm + 3 sigma, max over the speeds, <= 350 N; Fm - 3 sigma, min, >= 0).
+pymoo handles them by constrained domination (feasible first, then the smaller violation). Each
+generation's population is evaluated as one batch; on the FE model every point is a run recorded
+in runs.csv, and a resumed step reuses them by input hash (the same seed asks for the same points).
+
+Writes ``evaluations.csv`` (every point, its generation, objectives, constraints, feasibility),
+``pareto.csv`` (the non-dominated feasible set), ``hypervolume.csv`` (per generation, against a
+fixed reference point), ``nsga2.json``; the original design (and a DE optimum of the study, if
+any) evaluated beside them, for the Pareto plot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from pantocli.study.registry import StepType, register
+
+FAILED = 1e30      # objective and violation of a point that did not evaluate: dominated by every other
+
+
+@dataclass(frozen=True)
+class NSGA2Outcome:
+    folder: Path
+    evaluations: pd.DataFrame
+    pareto: pd.DataFrame
+    hypervolume: pd.DataFrame
+    info: dict
+
+
+def _reference_point(F: NDArray) -> NDArray:
+    worst, best = F.max(axis=0), F.min(axis=0)
+    span = np.where(worst > best, worst - best, np.abs(worst) + 1e-12)
+    return worst + 0.1 * span
+
+
+def optimise(evaluate, names: list[str], lo: NDArray, hi: NDArray, objectives: list[tuple[str, bool]],
+             constraints: list[tuple[str, float | None, float | None]], population: int, generations: int,
+             seed: int, reference_point: list[float] | None = None, label: str = "nsga2") -> dict[str, Any]:
+    """Run NSGA-II; objectives (output, minimise), constraints (output, min, max). Returns the tables."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.callback import Callback
+    from pymoo.core.problem import Problem
+    from pymoo.indicators.hv import HV
+    from pymoo.optimize import minimize
+
+    records: list[dict[str, Any]] = []
+    generation = [0]
+    n_con = sum((lo_ is not None) + (hi_ is not None) for _, lo_, hi_ in constraints)
+
+    def fg(X: NDArray) -> tuple[NDArray, NDArray | None]:
+        generation[0] += 1
+        res = evaluate(X, label=f"{label} generation {generation[0]}")
+        F = np.empty((len(X), len(objectives)))
+        G = np.empty((len(X), n_con))
+        for j, (out, minimise) in enumerate(objectives):
+            F[:, j] = res.values[out] if minimise else -res.values[out]
+        c = 0
+        for out, lo_, hi_ in constraints:
+            if hi_ is not None:
+                G[:, c] = res.values[out] - hi_
+                c += 1
+            if lo_ is not None:
+                G[:, c] = lo_ - res.values[out]
+                c += 1
+        bad = ~res.ok | ~np.isfinite(F).all(axis=1) | ~np.isfinite(G).all(axis=1)
+        F[bad] = FAILED
+        G[bad] = FAILED
+        for i, x in enumerate(X):
+            row = {"generation": generation[0], **dict(zip(names, map(float, x), strict=True)),
+                   "status": "ok" if not bad[i] else "failed", "message": res.messages[i]}
+            row.update({o: float(v[i]) for o, v in res.values.items()})
+            row["feasible"] = bool(not bad[i] and (n_con == 0 or (G[i] <= 0).all()))
+            records.append(row)
+        return F, (G if n_con else None)
+
+    class _Problem(Problem):
+        def __init__(self):
+            super().__init__(n_var=len(names), n_obj=len(objectives), n_ieq_constr=n_con, xl=lo, xu=hi)
+
+        def _evaluate(self, X, out, *args, **kwargs):
+            F, G = fg(X)
+            out["F"] = F
+            if G is not None:
+                out["G"] = G
+
+    hv_rows: list[dict[str, Any]] = []
+    ref: list[NDArray | None] = [None if reference_point is None else np.asarray(reference_point, float)]
+
+    class _History(Callback):
+        def notify(self, algorithm):
+            opt = algorithm.opt
+            F = opt.get("F")
+            feas = opt.get("CV").ravel() <= 0
+            F = F[feas & (F < FAILED / 10).all(axis=1)]
+            if ref[0] is None and len(F):
+                ref[0] = _reference_point(F)
+            hv = float(HV(ref_point=ref[0])(F)) if (ref[0] is not None and len(F)) else 0.0
+            hv_rows.append({"generation": algorithm.n_gen, "hypervolume": hv, "front_size": len(F),
+                            "evaluations": int(algorithm.evaluator.n_eval)})
+
+    res = minimize(_Problem(), NSGA2(pop_size=population), ("n_gen", generations), seed=seed, verbose=False,
+                   callback=_History())
+    evaluations = pd.DataFrame(records)
+    opt = res.opt
+    feas = opt.get("CV").ravel() <= 0 if opt is not None else np.zeros(0, bool)
+    pareto = pd.DataFrame()
+    if opt is not None and feas.any():
+        X = opt.get("X")[feas]
+        key = evaluations[names].to_numpy()
+        rows = []
+        for x in X:
+            k = int(np.argmin(np.abs(key - x).sum(axis=1)))
+            rows.append(evaluations.iloc[k].to_dict())
+        pareto = pd.DataFrame(rows).drop(columns=["generation"]).sort_values(objectives[0][0]).reset_index(drop=True)
+    return {"evaluations": evaluations, "pareto": pareto, "hypervolume": pd.DataFrame(hv_rows),
+            "reference_point": None if ref[0] is None else ref[0].tolist(), "feasible_found": bool(len(pareto))}
+
+
+def run(ctx, step, evaluate=None) -> NSGA2Outcome:
+    from pantocli.io.outcomes import write_nsga2
+    from pantocli.io.study_io import now_iso, write_manifest
+    from pantocli.study.evaluate import evaluator_for
+    from pantocli.study.steps import _factor_table
+
+    cfg = ctx.study.config
+    names = step.factors or [f.name for f in cfg.factors]
+    lo, hi, _ = _factor_table(ctx, names)
+    folder = ctx.folder(step)
+    started = now_iso()
+    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, None)
+    wanted = list(dict.fromkeys([o.response for o in step.objectives] + [c.response for c in step.constraints]))
+    responses = [cfg.response(n) for n in wanted]
+    objectives = [(out, o.minimise) for o in step.objectives for out in cfg.response(o.response).outputs]
+    constraints = [(out, c.min, c.max) for c in step.constraints for out in cfg.response(c.response).outputs]
+    ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
+    tables = optimise(ev, names, lo, hi, objectives, constraints, step.population, step.generations, cfg.seed,
+                      step.reference_point, label=step.folder)
+    marks = _marks(ctx, names)
+    marked = []
+    if marks:
+        X = np.array([[m[n] for n in names] for m in marks.values()])
+        res = ev(X, label=f"{step.folder}: reference designs")
+        for i, (mname, m) in enumerate(marks.items()):
+            marked.append({"design": mname, **m, **{o: float(v[i]) for o, v in res.values.items()},
+                           "status": "ok" if res.ok[i] else "failed"})
+    info = {"kind": "nsga2", "factors": names, "low": lo.tolist(), "high": hi.tolist(),
+            "objectives": [{"output": o, "minimise": m} for o, m in objectives],
+            "constraints": [{"output": o, "min": a, "max": b} for o, a, b in constraints],
+            "population": step.population, "generations": step.generations, "seed": cfg.seed,
+            "reference_point": tables["reference_point"], "feasible_found": tables["feasible_found"],
+            "evaluations": len(tables["evaluations"]), "objective": ev.kind, "marked": marked}
+    out = NSGA2Outcome(folder=folder, evaluations=tables["evaluations"], pareto=tables["pareto"],
+                       hypervolume=tables["hypervolume"], info=info)
+    write_nsga2(out, folder)
+    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
+    return out
+
+
+def _marks(ctx, names: list[str]) -> dict[str, dict[str, float]]:
+    """The original design, and the optimum of an optimise-de step of the study over these factors."""
+    marks = {"original": {n: ctx.study.levels[n][1] for n in names}}
+    for st in ctx.study.config.steps:
+        if st.type == "optimise-de" and (st.folder in ctx.state or (ctx.out / st.folder / "optimum.json").is_file()):
+            x = ctx.outcome(st.folder).optimum["x"]
+            if set(x) <= set(names):
+                marks[f"DE optimum ({st.folder})"] = {n: x.get(n, ctx.study.levels[n][1]) for n in names}
+    return marks
+
+
+def read(folder: Path) -> NSGA2Outcome:
+    from pantocli.io.outcomes import read_nsga2
+
+    return read_nsga2(folder)
+
+
+def plots(outcome: NSGA2Outcome, folder: Path) -> list[Path]:
+    from pantocli.io.figures import save_figure
+    from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
+
+    return (save_figure(pareto_front_figure(outcome), folder / "pareto_front")
+            + save_figure(hypervolume_figure(outcome.hypervolume), folder / "hypervolume"))
+
+
+def report(r, outcome: NSGA2Outcome, context: dict) -> None:
+    from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
+
+    i = outcome.info
+    objs = ", ".join(f"{'min' if o['minimise'] else 'max'} {o['output']}" for o in i["objectives"])
+    cons = ", ".join(f"{c['output']} {'<= ' + format(c['max'], 'g') if c['max'] is not None else ''}"
+                     f"{'>= ' + format(c['min'], 'g') if c['min'] is not None else ''}" for c in i["constraints"])
+    r.para(f"NSGA-II: {objs}" + (f", subject to {cons}" if cons else "") + f"; population {i['population']}, "
+           f"{i['generations']} generations, {i['evaluations']} evaluations ({i['objective']}).")
+    if not i["feasible_found"]:
+        r.para("No evaluated design meets every constraint: there is no feasible Pareto front in this box.")
+    else:
+        r.table(outcome.pareto, f"the non-dominated set ({len(outcome.pareto)} designs)")
+    if i.get("marked"):
+        r.table(pd.DataFrame(i["marked"]), "reference designs")
+    r.figure(lambda: pareto_front_figure(outcome), f"{outcome.folder.name}_pareto_front", "the Pareto front",
+             outcome.folder / "pareto_front.png")
+    r.figure(lambda: hypervolume_figure(outcome.hypervolume), f"{outcome.folder.name}_hypervolume",
+             "hypervolume per generation", outcome.folder / "hypervolume.png")
+
+
+STEP = register(StepType(type="nsga2", run=run, read=read, plots=plots, report=report, marker="pareto.csv"))

@@ -1,0 +1,186 @@
+"""The ``uncertainty`` step: how a design holds up when its parameters scatter in production.
+
+Around a named design (the original, a DE optimum, a point of a Pareto front, or given values),
+each factor with a tolerance scatters: ``normal: {sd_percent}`` (a normal distribution, its
+standard deviation in % of the design value) or ``uniform: {percent}`` (+/- % of the value).
+Samples by Latin hypercube (``scipy.stats.qmc``, the default: even coverage of each factor's
+distribution) or plain Monte Carlo, seeded. Per response: mean, standard deviation, P5, P50, P95;
+on the FE model also the probability of failing each EN 50119 check (Fm + 3 sigma >= 350 N,
+Fm - 3 sigma <= 0) at every speed run, with a 95 % Wilson interval.
+
+Writes ``samples.csv`` (inputs and outputs), ``uncertainty.csv``, ``uncertainty.json``, ``runs.csv``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+from scipy import stats
+
+from pantocli.study.registry import StepType, register
+
+
+@dataclass(frozen=True)
+class UncertaintyOutcome:
+    folder: Path
+    samples: pd.DataFrame
+    table: pd.DataFrame
+    info: dict
+
+
+def draw(center: dict[str, float], tolerances: list[Any], n: int, method: str, seed: int) -> pd.DataFrame:
+    """n samples of every factor of ``center``: the toleranced ones scattered, the rest held."""
+    d = len(tolerances)
+    if method == "latin-hypercube":
+        u = stats.qmc.LatinHypercube(d=d, seed=seed).random(n)
+    else:
+        u = np.random.default_rng(seed).random((n, d))
+    cols = {k: np.full(n, float(v)) for k, v in center.items()}
+    for j, t in enumerate(tolerances):
+        x0 = center[t.factor]
+        if t.normal is not None:
+            cols[t.factor] = x0 * (1.0 + t.normal.sd_percent / 100.0 * stats.norm.ppf(u[:, j]))
+        else:
+            cols[t.factor] = x0 * (1.0 + t.uniform.percent / 100.0 * (2.0 * u[:, j] - 1.0))
+    return pd.DataFrame(cols)
+
+
+def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n."""
+    if n == 0:
+        return (float("nan"), float("nan"))
+    p = k / n
+    den = 1 + z**2 / n
+    mid = (p + z**2 / (2 * n)) / den
+    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / den
+    return (max(0.0, mid - half), min(1.0, mid + half))
+
+
+def summarise(values: dict[str, NDArray], ok: NDArray) -> pd.DataFrame:
+    rows = []
+    for out, v in values.items():
+        v = v[ok & np.isfinite(v)]
+        rows.append({"response": out, "n": len(v), "mean": float(np.mean(v)) if len(v) else np.nan,
+                     "std": float(np.std(v, ddof=1)) if len(v) > 1 else np.nan,
+                     "p5": float(np.percentile(v, 5)) if len(v) else np.nan,
+                     "p50": float(np.percentile(v, 50)) if len(v) else np.nan,
+                     "p95": float(np.percentile(v, 95)) if len(v) else np.nan})
+    return pd.DataFrame(rows)
+
+
+def en50119_risk(rows: list[dict[str, Any]] | None, speeds: tuple[float, ...]) -> list[dict[str, Any]]:
+    """The probability of failing each EN 50119 check at each speed, from the runs' rows."""
+    from pantocli.post.statistics import EN50119_MAX_N
+    from pantocli.study.runner import stat_column
+
+    if not rows:
+        return []
+    good = [r for r in rows if r.get("status") == "ok"]
+    out = []
+    for v in speeds:
+        hi = np.array([float(r.get(stat_column("stat_max_contact_force_N", v), np.nan)) for r in good])
+        lo = np.array([float(r.get(stat_column("stat_min_contact_force_N", v), np.nan)) for r in good])
+        for check, fails in (("Fm + 3 sigma >= 350 N", hi >= EN50119_MAX_N), ("Fm - 3 sigma <= 0", lo <= 0.0)):
+            k = int(np.sum(fails))
+            a, b = wilson(k, len(good))
+            out.append({"speed_km_h": v, "check": check, "failures": k, "runs": len(good),
+                        "probability": k / len(good) if good else np.nan, "ci_low": a, "ci_high": b})
+    return out
+
+
+def design_center(ctx, step) -> tuple[str, dict[str, float]]:
+    from pantocli.study.steps import StudyError
+
+    levels = ctx.study.levels
+    center = {n: v[1] for n, v in levels.items()}
+    d = step.design
+    if d.original:
+        return "original", center
+    if d.set:
+        return "given values", {**center, **d.set}
+    if d.from_optimum:
+        return f"optimum of {d.from_optimum}", {**center, **ctx.outcome(d.from_optimum).optimum["x"]}
+    front = ctx.outcome(d.from_pareto).pareto
+    if front.empty:
+        raise StudyError(f"{ctx.out / d.from_pareto}: the Pareto front is empty (no feasible design): nothing to pick")
+    if d.pick.startswith("min:"):
+        col = d.pick[4:]
+        if col not in front.columns:
+            raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: {col!r} is not an objective of "
+                             f"'{d.from_pareto}' (columns: {', '.join(front.columns)})")
+        row = front.loc[front[col].idxmin()]
+    else:
+        k = int(d.pick)
+        if not 0 <= k < len(front):
+            raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: row {k} of a front of {len(front)}")
+        row = front.iloc[k]
+    return f"Pareto point {d.pick} of {d.from_pareto}", {**center, **{n: float(row[n]) for n in center if n in row}}
+
+
+def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
+    from pantocli.io.outcomes import write_uncertainty
+    from pantocli.io.study_io import now_iso, write_manifest
+    from pantocli.study.evaluate import evaluator_for
+    from pantocli.study.responses import speeds_of
+    from pantocli.study.steps import _responses
+
+    cfg = ctx.study.config
+    folder = ctx.folder(step)
+    started = now_iso()
+    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, None)
+    label, center = design_center(ctx, step)
+    names = list(center)
+    responses = _responses(ctx, step.responses)
+    X = draw(center, step.tolerances, step.samples, step.method, cfg.seed)
+    ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
+    res = ev(X[names].to_numpy(), label=f"{step.folder}: {len(X)} samples")
+    samples = X.copy()
+    for out, v in res.values.items():
+        samples[out] = v
+    samples["status"] = np.where(res.ok, "ok", "failed")
+    table = summarise(res.values, res.ok)
+    risk = en50119_risk(res.rows, speeds_of(responses))
+    info = {"kind": "uncertainty", "design": label, "center": center, "samples": step.samples, "method": step.method,
+            "seed": cfg.seed, "tolerances": [t.model_dump() for t in step.tolerances], "objective": ev.kind,
+            "failed": int((~res.ok).sum()), "en50119": risk}
+    out = UncertaintyOutcome(folder=folder, samples=samples, table=table, info=info)
+    write_uncertainty(out, folder)
+    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
+    return out
+
+
+def read(folder: Path) -> UncertaintyOutcome:
+    from pantocli.io.outcomes import read_uncertainty
+
+    return read_uncertainty(folder)
+
+
+def plots(outcome: UncertaintyOutcome, folder: Path) -> list[Path]:
+    from pantocli.io.figures import save_figure
+    from pantocli.plot.figures import uncertainty_figure
+
+    return save_figure(uncertainty_figure(outcome), folder / "histograms")
+
+
+def report(r, outcome: UncertaintyOutcome, context: dict) -> None:
+    from pantocli.plot.figures import uncertainty_figure
+
+    i = outcome.info
+    tol = ", ".join(f"{t['factor']} " + (f"normal sd {t['normal']['sd_percent']:g} %" if t.get("normal")
+                                         else f"uniform +/- {t['uniform']['percent']:g} %") for t in i["tolerances"])
+    r.para(f"Uncertainty of the {i['design']}: {i['samples']} {i['method']} samples ({i['objective']}), {tol}; "
+           f"{i['failed']} failed.")
+    r.table(outcome.table, "spread of each response")
+    if i["en50119"]:
+        r.table(pd.DataFrame(i["en50119"]), "probability of failing each EN 50119 check (95 % Wilson interval)")
+    r.figure(lambda: uncertainty_figure(outcome), f"{outcome.folder.name}_histograms", "histograms of the responses",
+             outcome.folder / "histograms.png")
+
+
+STEP = register(StepType(type="uncertainty", run=run, read=read, plots=plots, report=report,
+                         marker="uncertainty.csv"))
