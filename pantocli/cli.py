@@ -322,6 +322,8 @@ def _study_options(fn):
         click.option("--resume", is_flag=True, help="Skip runs whose input hash is already in runs.csv."),
         click.option("--quiet", is_flag=True, help="No progress bar, no tables."),
         click.option("--allow-failures", is_flag=True, help="Exit 0 even when some runs failed."),
+        click.option("--smoke", is_flag=True, help="The study in its smoke form (the file's smoke: block, or a coarse "
+                     "mesh and tiny samples): a quick check of the whole chain, into <out>-smoke."),
         click.option("--batch", type=click.IntRange(min=1), default=None,
                      help="Runs per batch of the fast solver (default: from the run count and jobs; 1: one at a time)."),
         click.option("--backend", type=click.Choice(["loky", "dask"]), default="loky", show_default=True),
@@ -332,7 +334,7 @@ def _study_options(fn):
     return fn
 
 
-def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch=None, only=None):
+def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch=None, only=None, smoke=False):
     """Load and check a whole study (nothing written yet), and its run context."""
     from pantocli.io.folders import check_target
     from pantocli.study.load import load_study
@@ -340,7 +342,7 @@ def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch
     from pantocli.study.runner import Runner
     from pantocli.study.steps import StudyContext
 
-    study = load_study(study_name)
+    study = load_study(study_name, smoke=smoke)
     cfg = study.config
     out = Path(out_dir) if out_dir else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
     check_target(out, "--out" if out_dir else f"{study.path}: out")
@@ -417,6 +419,29 @@ def _report(ctx, step, result) -> None:
                         "stat_max_contact_force_N", "stat_min_contact_force_N", "en50119_pass"]))
         for k, v in result.admissible.items():
             echo(f"highest admissible speed (EN 50119), {k}: {'none of the tested' if v is None else f'{v:g} km/h'}")
+    elif step.type == "morris":
+        for resp, t in result.table.groupby("response", sort=False):
+            echo(f"Morris on {resp} ({result.info['points']} points; mu*, sigma per unit scaled range)")
+            echo(_table(t.sort_values("rank"), ["rank", "factor", "mu_star", "mu_star_conf", "mu", "sigma"]))
+    elif step.type == "sobol":
+        for resp, t in result.table.groupby("response", sort=False):
+            echo(f"Sobol' indices of {resp} ({result.info['points']} points, {result.info['conf_level']:.0%} intervals)")
+            echo(_table(t.sort_values("rank"), ["rank", "factor", "S1", "S1_conf", "ST", "ST_conf"]))
+    elif step.type == "nsga2":
+        hv = result.hypervolume
+        echo(f"{result.info['evaluations']} evaluations; "
+             + (f"Pareto front of {len(result.pareto)} designs" if result.info["feasible_found"]
+                else "no feasible design found (every point violates a constraint)")
+             + (f"; hypervolume {hv['hypervolume'].iloc[-1]:.5g}" if len(hv) else ""))
+        if len(result.pareto):
+            cols = [*result.info["factors"], *[o["output"] for o in result.info["objectives"]]]
+            echo(_table(result.pareto, cols))
+    elif step.type == "uncertainty":
+        echo(f"{result.info['samples']} samples around the {result.info['design']} ({result.info['failed']} failed)")
+        echo(_table(result.table, ["response", "mean", "std", "p5", "p50", "p95"]))
+        for risk in result.info["en50119"]:
+            echo(f"  P({risk['check']} at {risk['speed_km_h']:g} km/h) = {risk['probability']:.3f} "
+                 f"[{risk['ci_low']:.3f}, {risk['ci_high']:.3f}]")
 
 
 def _finish(ctx, allow_failures: bool) -> None:
@@ -427,14 +452,14 @@ def _finish(ctx, allow_failures: bool) -> None:
 
 
 def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler,
-                 batch=None, **step_kw):
+                 batch=None, smoke=False, **step_kw):
     from pantocli.study import schema
     from pantocli.study.load import load_study
     from pantocli.study.steps import run_step
 
     steps = [s for s in load_study(study_name).config.steps if s.type == kind]
     ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch,
-                   only=[steps[0].folder] if steps else [])
+                   only=[steps[0].folder] if steps else [], smoke=smoke)
     if steps:
         step = steps[0]
     else:
@@ -515,7 +540,7 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
               help="Surface to optimise (default: the study's fit step output).")
 @_study_options
 @_handle_errors
-def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failures, batch, backend, scheduler):
+def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failures, smoke, batch, backend, scheduler):
     """Differential evolution on the study's surface, or on the simulator (step `objective: simulator`)."""
     from pantocli.errors import ConfigError
     from pantocli.study.load import load_study
@@ -526,7 +551,7 @@ def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failure
         raise ConfigError(f"{load_study(study).path}: steps: no optimise-de step in this study")
     if rsm_path and not Path(rsm_path).is_file():
         raise ConfigError(f"--rsm {rsm_path}: no such file")
-    ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=[steps[0].folder])
+    ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=[steps[0].folder], smoke=smoke)
     with _study_folder(ctx):
         res = optimise_step(ctx, steps[0], Path(rsm_path) if rsm_path else None)
     if not quiet:
@@ -540,7 +565,7 @@ def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failure
 @click.option("--no-report", is_flag=True, help="Skip report.html / report.md at the end.")
 @_study_options
 @_handle_errors
-def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failures, batch, backend, scheduler):
+def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failures, smoke, batch, backend, scheduler):
     """Run studies/NAME.yaml (or a path) end to end, each step in its own subfolder."""
     import time
 
@@ -555,7 +580,7 @@ def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failure
         unknown = [w for w in wanted if w not in {s.folder for s in all_steps}]
         if unknown:
             raise ConfigError(f"--steps: unknown step {unknown[0]!r} (steps: {', '.join(s.folder for s in all_steps)})")
-    ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=wanted)
+    ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=wanted, smoke=smoke)
     steps = [s for s in ctx.study.config.steps if wanted is None or s.folder in wanted]
     t0 = time.perf_counter()
     with _study_folder(ctx):

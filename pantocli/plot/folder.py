@@ -15,6 +15,17 @@ from pantocli.plot import figures
 MARKERS = ("summary.json", "effects.csv", "rsm.json", "history.csv", "sweep.csv", "receptance.csv")
 
 
+def _registered_markers() -> dict[str, object]:
+    """The marker file of each registered step type that draws its own plots (morris.csv, ...)."""
+    from pantocli.study.registry import all_types
+
+    return {t.marker: t for t in all_types().values() if t.marker and t.plots and t.read}
+
+
+def _markers() -> tuple[str, ...]:
+    return MARKERS + tuple(_registered_markers())
+
+
 def _need(folder: Path, name: str, why: str) -> Path:
     p = folder / name
     if not p.is_file():
@@ -59,6 +70,9 @@ def study_step_plots(folder: Path) -> list[Path]:
                            folder / "de_history")
     if (folder / "sweep.csv").is_file():
         out += save_figure(figures.sweep_figure(pd.read_csv(folder / "sweep.csv")), folder / "sweep")
+    for marker, entry in _registered_markers().items():
+        if (folder / marker).is_file():
+            out += entry.plots(entry.read(folder), folder)
     return out
 
 
@@ -96,10 +110,11 @@ def plot_folder(folder: Path | str) -> list[Path]:
     if (folder / "receptance.csv").is_file() or (folder / "receptance.json").is_file():
         out += receptance_plots(folder)
     out += study_step_plots(folder)
-    if not any((folder / m).is_file() for m in MARKERS):
-        subs = [d for d in sorted(folder.iterdir()) if d.is_dir() and any((d / m).is_file() for m in MARKERS)]
+    markers = _markers()
+    if not any((folder / m).is_file() for m in markers):
+        subs = [d for d in sorted(folder.iterdir()) if d.is_dir() and any((d / m).is_file() for m in markers)]
         if not subs:
-            raise ConfigError(f"{folder}: no result files here (looked for {', '.join(MARKERS)})")
+            raise ConfigError(f"{folder}: no result files here (looked for {', '.join(markers)})")
         for d in subs:
             out += plot_folder(d)
     return out
@@ -109,7 +124,8 @@ def plot_study(folder: Path | str) -> list[Path]:
     """After a study: the plots of every step folder that has something to plot (none is no error)."""
     folder = Path(folder)
     out: list[Path] = []
+    markers = _markers()
     for d in sorted(p for p in folder.iterdir() if p.is_dir()):
-        if any((d / m).is_file() for m in MARKERS):
+        if any((d / m).is_file() for m in markers):
             out += plot_folder(d)
     return out

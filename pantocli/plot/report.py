@@ -126,6 +126,26 @@ def _plotted_optimum(folder: Path, model: dict[str, Any]) -> dict[str, float] | 
     return opt if opt and set(opt) == set(model["factors"]) else None
 
 
+def _registered(kind: str):
+    from pantocli.study.registry import all_types
+
+    entry = all_types().get(kind)
+    return entry if entry is not None and entry.marker else None
+
+
+def _screening_ranks(folder: Path, study: dict[str, Any]) -> dict[str, dict[str, int]]:
+    """Plackett-Burman ranks per response of the study's screening step(s), to set beside other rankings."""
+    out: dict[str, dict[str, int]] = {}
+    for s in study.get("steps", []):
+        f = folder / (s.get("name") or s["type"]) / "effects.csv"
+        if s["type"] == "plackett-burman" and f.is_file():
+            eff = pd.read_csv(f)
+            eff = eff[eff["factor"] != "intercept"]
+            for resp, t in eff.groupby("response"):
+                out.setdefault(resp, {}).update(dict(zip(t["factor"], t["rank"].astype(int), strict=True)))
+    return out
+
+
 def _read_json(p: Path) -> Any:
     return json.loads(p.read_text())
 
@@ -169,6 +189,7 @@ def build_report(folder: Path) -> Report:
     steps = [s for s in steps if (folder / s / "manifest.json").is_file()]
     r = Report(title=f"Study report: {study.get('name', folder.name)}")
     r.para(f"Output folder: {folder}. Steps: {', '.join(steps)}.")
+    screening_ranks = _screening_ranks(folder, study)
     r.heading("Study file")
     r.pre(first["study_text"])
     r.heading("Model")
@@ -235,6 +256,9 @@ def build_report(folder: Path) -> Report:
                                   for k, v in adm.items()]), "highest admissible speed (EN 50119)")
             r.figure(lambda sw=sw: figures.sweep_figure(sw), f"{name}_sweep", "sigma and Fm +/- 3 sigma against speed",
                      d / "sweep.png")
+        entry = _registered(kind)
+        if entry is not None and entry.report is not None and entry.read is not None:
+            entry.report(r, entry.read(d), {"screening_ranks": screening_ranks})
         r.para(f"Step ran {m['started']} to {m['ended']} with {m['jobs']} job(s).")
     r.heading("Provenance")
     prov = {k: first[k] for k in ("tool", "version", "python", "study_file", "study_sha256", "base_config_file",

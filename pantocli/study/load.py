@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,7 +44,35 @@ def get_path(data: dict[str, Any], path: str) -> Any:
     return node
 
 
-def load_study(name: str | Path) -> Study:
+# --smoke, where the study file says nothing: a coarse mesh, a longer step, tiny samples
+SMOKE_SET = {"run.element_length_m": 1.0, "run.time_step_s": 2e-3}
+SMOKE_STEPS = {
+    "optimise-de": lambda st: {"maxiter": 2, "popsize": 4, "polish": False} if st.get("objective") == "simulator"
+    else {},
+    "sweep": lambda st: {"speeds_km_h": st["speeds_km_h"][:2]},
+    "morris": lambda st: {"trajectories": 2, "optimal_trajectories": None, "candidates": None},
+    "sobol": lambda st: {"n": 4} if st.get("objective", "simulator") == "simulator" else {"n": min(st.get("n", 64), 64)},
+    "nsga2": lambda st: {"population": 8, "generations": 2},
+    "uncertainty": lambda st: {"samples": 8},
+}
+
+
+def _smoke(data: dict[str, Any], cfg: StudyConfig) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The study's data in smoke form, and the base config overrides."""
+    block = cfg.smoke
+    out = copy.deepcopy(data)
+    out["name"] = f"{cfg.name}-smoke"
+    if cfg.out:
+        out["out"] = f"{cfg.out}-smoke"
+    for st in out["steps"]:
+        name = st.get("name") or st["type"]
+        st.update(SMOKE_STEPS.get(st["type"], lambda _s: {})(st))
+        if block and name in block.steps:
+            st.update(block.steps[name])
+    return out, {**SMOKE_SET, **(block.set if block else {})}
+
+
+def load_study(name: str | Path, smoke: bool = False) -> Study:
     path = resolve_study_path(name)
     data = read_yaml(path)
     text = path.read_text(encoding="utf-8")
@@ -51,10 +80,18 @@ def load_study(name: str | Path) -> Study:
         cfg = StudyConfig.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, path, StudyConfig)) from None
+    base_overrides: dict[str, Any] = {}
+    if smoke:
+        data, base_overrides = _smoke(data, cfg)
+        try:
+            cfg = StudyConfig.model_validate(data)
+        except ValidationError as exc:
+            raise ConfigError([f"{line} (in smoke form)" for line in format_validation_error(exc, path, StudyConfig)]) \
+                from None
     base_path = (path.parent / cfg.base_config).resolve()
     if not base_path.is_file():
         raise ConfigError(f"{path}: base_config: no such file '{cfg.base_config}' (looked at {base_path})")
-    base = load_config(base_path)
+    base = load_config(base_path, base_overrides or None, dict.fromkeys(base_overrides, f"{path}: smoke.set"))
     dumped = base.model_dump(mode="json")
     problems, levels = [], {}
     for i, f in enumerate(cfg.factors):

@@ -20,7 +20,7 @@
 from __future__ import annotations
 
 from pathlib import PurePath
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
@@ -318,6 +318,15 @@ def _relative_out(v: str | None) -> str | None:
     return v
 
 
+class Smoke(_Frozen):
+    """How ``panto study NAME --smoke`` shrinks the study to a quick check of the whole chain."""
+
+    set: dict[str, Any] = Field(default_factory=dict, description="Base config overrides (dotted paths), e.g. "
+                                "a coarse mesh and a shorter line.")
+    steps: dict[str, dict[str, Any]] = Field(default_factory=dict, description="Step name -> fields to replace "
+                                             "(samples, populations, generations).")
+
+
 class StudyConfig(_Frozen):
     """A whole study; ``steps`` run in order, each in its own subfolder."""
 
@@ -331,6 +340,8 @@ class StudyConfig(_Frozen):
     factors: list[Factor] = Field(min_length=1)
     responses: list[Response] = Field(min_length=1)
     steps: list[Step] = Field(min_length=1)
+    smoke: Smoke | None = Field(default=None, description="The study in a smoke form (--smoke); default: a "
+                                "coarse mesh and tiny samples.")
 
     @model_validator(mode="after")
     def _references(self) -> StudyConfig:

@@ -94,32 +94,46 @@ def en50119_risk(rows: list[dict[str, Any]] | None, speeds: tuple[float, ...]) -
 
 
 def design_center(ctx, step) -> tuple[str, dict[str, float]]:
+    """The design's label and its values: the toleranced factors and those the design sets (the rest
+    of the config stays at the base values). Two factors on one config path cannot both be given."""
     from pantocli.study.steps import StudyError
 
     levels = ctx.study.levels
-    center = {n: v[1] for n, v in levels.items()}
+    cfg = ctx.study.config
     d = step.design
     if d.original:
-        return "original", center
-    if d.set:
-        return "given values", {**center, **d.set}
-    if d.from_optimum:
-        return f"optimum of {d.from_optimum}", {**center, **ctx.outcome(d.from_optimum).optimum["x"]}
-    front = ctx.outcome(d.from_pareto).pareto
-    if front.empty:
-        raise StudyError(f"{ctx.out / d.from_pareto}: the Pareto front is empty (no feasible design): nothing to pick")
-    if d.pick.startswith("min:"):
-        col = d.pick[4:]
-        if col not in front.columns:
-            raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: {col!r} is not an objective of "
-                             f"'{d.from_pareto}' (columns: {', '.join(front.columns)})")
-        row = front.loc[front[col].idxmin()]
+        label, given = "original", {}
+    elif d.set:
+        label, given = "given values", dict(d.set)
+    elif d.from_optimum:
+        label, given = f"optimum of {d.from_optimum}", dict(ctx.outcome(d.from_optimum).optimum["x"])
     else:
-        k = int(d.pick)
-        if not 0 <= k < len(front):
-            raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: row {k} of a front of {len(front)}")
-        row = front.iloc[k]
-    return f"Pareto point {d.pick} of {d.from_pareto}", {**center, **{n: float(row[n]) for n in center if n in row}}
+        front = ctx.outcome(d.from_pareto).pareto
+        if front.empty:
+            raise StudyError(f"{ctx.out / d.from_pareto}: the Pareto front is empty (no feasible design): nothing "
+                             "to pick")
+        if d.pick.startswith("min:"):
+            col = d.pick[4:]
+            if col not in front.columns:
+                raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: {col!r} is not an objective "
+                                 f"of '{d.from_pareto}' (columns: {', '.join(front.columns)})")
+            row = front.loc[front[col].idxmin()]
+        else:
+            k = int(d.pick)
+            if not 0 <= k < len(front):
+                raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: row {k} of a front of "
+                                 f"{len(front)}")
+            row = front.iloc[k]
+        label = f"Pareto point {d.pick} of {d.from_pareto}"
+        given = {n: float(row[n]) for n in ctx.outcome(d.from_pareto).info["factors"]}
+    names = list(dict.fromkeys([*given, *(t.factor for t in step.tolerances)]))
+    by_path: dict[str, str] = {}
+    for n in names:
+        p = cfg.factor(n).path
+        if p in by_path:
+            raise StudyError(f"{ctx.study.path}: steps ({step.folder}): factors '{by_path[p]}' and '{n}' both set {p}")
+        by_path[p] = n
+    return label, {n: float(given.get(n, levels[n][1])) for n in names}
 
 
 def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
