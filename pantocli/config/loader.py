@@ -170,6 +170,7 @@ def blame(field: str, path: Path | str, sources: dict[str, Path] | None = None,
     return str(path), field
 
 
+_UNION_TAGS = {"plackett-burman", "ccd", "fit-rsm", "optimise-de", "sweep", "morris", "sobol", "nsga2", "uncertainty"}
 _LEADING_FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*(?:\.[A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*)*): ")
 
 
@@ -186,7 +187,9 @@ def format_validation_error(exc: ValidationError, path: Path | str, model: type[
         overridden = dict.fromkeys(overridden, "--set")
     lines = []
     for err in exc.errors():
-        loc = list(err["loc"])
+        # a tagged union puts its tag in the location (steps[0].sobol.n): leave it out
+        loc = [p for i, p in enumerate(err["loc"]) if not (i and isinstance(err["loc"][i - 1], int)
+                                                            and isinstance(p, str) and p in _UNION_TAGS)]
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]

@@ -23,7 +23,17 @@ from pantocli.config.yamlio import clip
 from pantocli.errors import ConfigError, ModelError
 from pantocli.study import designs
 from pantocli.study.load import Study
-from pantocli.study.schema import CCDStep, FitRSMStep, OptimiseDEStep, PlackettBurmanStep, SweepStep
+from pantocli.study.schema import (
+    CCDStep,
+    FitRSMStep,
+    MorrisStep,
+    NSGA2Step,
+    OptimiseDEStep,
+    PlackettBurmanStep,
+    SobolStep,
+    SweepStep,
+    UncertaintyStep,
+)
 
 # scipy.optimize.differential_evolution's strategies (its docstring; checked against scipy in a test)
 DE_STRATEGIES = ("best1bin", "best1exp", "rand1bin", "rand1exp", "rand2bin", "rand2exp", "randtobest1bin",
@@ -122,6 +132,33 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
                         problems.append(f"{where}: the corner ({shown}) of the search box is not a valid model: "
                                         f"{err}; narrow the factors' ranges")
                         break
+        elif isinstance(step, (MorrisStep, SobolStep, NSGA2Step)):
+            names = step.factors or [f.name for f in cfg.factors]
+            paths = [cfg.factor(n).path for n in names]
+            dup = {p for p in paths if paths.count(p) > 1}
+            if dup:
+                problems.append(f"{where}.factors: two factors set {sorted(dup)[0]}; give each parameter once")
+            if isinstance(step, NSGA2Step):
+                wanted = [o.response for o in step.objectives] + [c.response for c in step.constraints]
+            else:
+                wanted = step.responses
+            if step.objective == "simulator" and 2 ** len(names) <= MAX_CORNERS and not dup:
+                speeds = _response_speeds(study, wanted)
+                corners = np.array(list(itertools.product([-1.0, 1.0], repeat=len(names))))
+                for point in _design_points(study, names, corners):
+                    err = _check_point(study, point, speeds)
+                    if err:
+                        shown = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
+                        problems.append(f"{where}: the corner ({shown}) of the factors' box is not a valid model: "
+                                        f"{err}; narrow the factors' ranges")
+                        break
+        elif isinstance(step, UncertaintyStep):
+            if step.objective == "simulator" and step.design.set is not None:
+                speeds = _response_speeds(study, step.responses)
+                point = {cfg.factor(n).path: v for n, v in step.design.set.items()}
+                err = _check_point(study, point, speeds)
+                if err:
+                    problems.append(f"{where}.design.set: not a valid model: {err}")
         elif isinstance(step, SweepStep):
             for j, var in enumerate(step.variants):
                 for v in step.speeds_km_h:

@@ -157,7 +157,7 @@ class OptimiseDEStep(_Step):
     @model_validator(mode="after")
     def _surface(self) -> OptimiseDEStep:
         if self.objective == "surface" and not self.surface:
-            raise ValueError("objective: surface needs `surface:` (the name of a fit-rsm step)")
+            raise ValueError("an objective on the surface needs `surface:` (the name of a fit-rsm step)")
         return self
 
 
@@ -182,7 +182,7 @@ class _GlobalStep(_Step):
     @model_validator(mode="after")
     def _surface_named(self):
         if self.objective == "surface" and not self.surface:
-            raise ValueError("objective: surface needs `surface:` (the name of a fit-rsm step)")
+            raise ValueError("an objective on the surface needs `surface:` (the name of a fit-rsm step)")
         return self
 
 

@@ -293,6 +293,38 @@ CASES: dict[str, Case] = {
 }
 
 
+# --- the global steps' settings (checked before any run) -------------------------------------------
+def _global(step: dict):
+    return _study(lambda d: d.__setitem__("steps", [step]))
+
+
+CASES.update({
+    "sobol_n_not_power_of_two": Case(_global({"type": "sobol", "name": "s", "n": 100}),
+                                     ["study.yaml: steps[0].n:", "not a power of two"]),
+    "nsga2_one_objective": Case(_global({"type": "nsga2", "name": "f", "objectives": [{"response": "sigma"}]}),
+                                ["steps[0].objectives:", "NSGA-II needs two or more"]),
+    "nsga2_constraint_unknown_response": Case(_global({"type": "nsga2", "name": "f", "objectives": [
+        {"response": "sigma"}, {"response": "Fm"}], "constraints": [{"response": "Fmax", "max": 350}]}),
+        ["steps[0]: unknown response 'Fmax'"]),
+    "uncertainty_unknown_factor": Case(_global({"type": "uncertainty", "name": "u", "tolerances": [
+        {"factor": "M9", "normal": {"sd_percent": 3}}]}), ["steps[0].tolerances[0].factor: unknown factor 'M9'"]),
+    "uncertainty_two_distributions": Case(_global({"type": "uncertainty", "name": "u", "tolerances": [
+        {"factor": "M1", "normal": {"sd_percent": 3}, "uniform": {"percent": 5}}]}),
+        ["steps[0].tolerances[0]:", "give normal"]),
+    "morris_odd_levels": Case(_global({"type": "morris", "name": "m", "levels": 5}), ["steps[0].levels:"]),
+    "morris_optimal_without_candidates": Case(_global({"type": "morris", "name": "m", "optimal_trajectories": 4,
+                                                       "trajectories": 4}), ["steps[0]:", "candidates"]),
+    "surface_objective_without_surface": Case(_global({"type": "sobol", "name": "s", "objective": "surface"}),
+                                              ["steps[0]:", "needs `surface:`"]),
+    "response_both_speed_fields": Case(_study(lambda d: d["responses"][0].update({"speeds_km_h": [250, 300]})),
+                                       ["study.yaml: responses[0]:", "give speed_km_h, or speeds_km_h"]),
+    "de_on_a_per_speed_response": Case(_study(lambda d: (d["responses"][1].pop("speed_km_h"),
+                                                         d["responses"][1].update({"speeds_km_h": [200, 250],
+                                                                                   "aggregate": "each"}))),
+                                       ["steps[3]: response 'sigma' has one value per speed"]),
+})
+
+
 @pytest.mark.parametrize("name", list(CASES))
 def test_bad_input_is_refused_up_front(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -312,3 +344,4 @@ def test_bad_input_is_refused_up_front(name, tmp_path, monkeypatch):
 
 def test_there_are_at_least_sixty_cases():
     assert len(CASES) >= 60
+
