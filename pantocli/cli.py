@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import click
+import numpy as np
 
 from pantocli import __version__
 from pantocli.errors import PantoError
@@ -626,6 +627,97 @@ def report_cmd(study_output_dir):
 
     files = write_report(Path(study_output_dir), build_report(Path(study_output_dir)))
     click.echo(f"wrote {files[-2]} and {files[-1]}")
+
+
+_STAT_ALIASES = {"Fm": "mean_contact_force_N", "sigma": "std_contact_force_N", "Fm+3s": "stat_max_contact_force_N",
+                 "Fm-3s": "stat_min_contact_force_N", "max": "max_contact_force_N", "min": "min_contact_force_N",
+                 "loss": "loss_of_contact_percent", "uplift": "max_support_uplift_mm"}
+# the tool's own default tolerances for --check (not a standard's): EN 50318 names the statistics to
+# compare with a measurement; these bounds are a starting point, set them with --tolerance
+DEFAULT_TOLERANCES = {"mean_contact_force_N": 10.0, "std_contact_force_N": 20.0,
+                      "stat_max_contact_force_N": 20.0, "stat_min_contact_force_N": 20.0}
+
+
+def _tolerances(items: tuple[str, ...]) -> dict[str, float]:
+    from pantocli.errors import ConfigError
+    from pantocli.post.statistics import STATISTIC_NAMES
+
+    out = dict(DEFAULT_TOLERANCES)
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--tolerance: {item[:60]!r} must look like STAT=PERCENT (e.g. sigma=15)")
+        k, v = (x.strip() for x in item.split("=", 1))
+        stat = _STAT_ALIASES.get(k, k)
+        if stat not in STATISTIC_NAMES:
+            raise ConfigError(f"--tolerance: {k[:40]!r} is not a statistic (allowed: "
+                              f"{', '.join([*_STAT_ALIASES, *STATISTIC_NAMES])})")
+        try:
+            pct = float(v)
+        except ValueError:
+            raise ConfigError(f"--tolerance {k}: {v[:30]!r} is not a number of percent") from None
+        if not (0 < pct < 1e4):
+            raise ConfigError(f"--tolerance {k}: {pct:g} % must be positive")
+        out[stat] = pct
+    return out
+
+
+@main.command("compare")
+@click.argument("config")
+@click.argument("measured")
+@click.option("--speed-km-h", "speed", type=float, default=None, help="The record's speed (default: its header).")
+@click.option("--sampling-Hz", "sampling", type=float, default=None,
+              help="The record's sampling rate (default: its header, or its time column).")
+@click.option("--offset-m", "offset", type=float, default=None,
+              help="Model position = record position + offset (default: estimated by cross-correlation).")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Override a field of the run file.")
+@click.option("--tolerance", "tolerances", multiple=True, metavar="STAT=PCT",
+              help="Allowed relative difference, e.g. sigma=15 (defaults: Fm 10 %, sigma and Fm +/- 3 sigma 20 %).")
+@click.option("--check", is_flag=True, help="Exit 1 when a statistic is outside its tolerance.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Output folder (default: results/compare/<config name>).")
+@click.option("--quiet", is_flag=True)
+@_handle_errors
+def compare_cmd(config, measured, speed, sampling, offset, sets, tolerances, check, out_dir, quiet):
+    """Compare a measured contact-force record (MEASURED.csv) with the model of CONFIG at the
+    record's speed: the same filter, window and statistics, offset found by cross-correlation."""
+    from pantocli.errors import ConfigError
+    from pantocli.io.folders import check_target, result_folder
+    from pantocli.io.records import read_record
+    from pantocli.io.results import write_comparison
+    from pantocli.post.compare import compare
+
+    path = _resolve_config(config)
+    cfg, option_of = _load(path, sets)
+    tol = _tolerances(tolerances)
+    if speed is not None and not (np.isfinite(speed) and speed > 0):
+        raise ConfigError(f"--speed-km-h: {speed:g} must be a positive speed")
+    rec = read_record(measured, speed, sampling, cfg.run.filter_cutoff_Hz)
+    cfg, option_of = _load(path, sets, (rec.speed_km_h,))
+    out = Path(out_dir) if out_dir else Path("results") / "compare" / cfg.name
+    check_target(out, "--out" if out_dir else "result folder")
+    outcome = _simulate_checked(cfg, path, option_of, "fast", quiet)
+    cmp = compare(cfg, outcome.speeds[0], rec, tol, offset)
+    with result_folder(out, {"kind": "comparison", "config_file": str(path.resolve()), "record": str(measured)},
+                       "--out" if out_dir else "result folder") as stage:
+        write_comparison(cmp, stage)
+    if not quiet:
+        click.echo(f"{measured} against {cfg.name} at {rec.speed_km_h:g} km/h: offset {cmp.offset_m:+.2f} m "
+                   f"({cmp.offset_source}" + (f", correlation {cmp.correlation:.3f})" if cmp.correlation is not None
+                                               else ")"))
+        for note in cmp.notes:
+            click.echo(f"note: {note}", err=True)
+        head = f"{'statistic':<28}{'measured':>10}{'simulated':>11}{'diff':>9}{'rel':>8}{'tol':>7}  verdict"
+        click.echo(head)
+        for r in cmp.rows:
+            tolv = "" if r["tolerance_percent"] is None else f"{r['tolerance_percent']:g}%"
+            verdict = {True: "inside", False: "OUTSIDE", None: ""}[r["inside_tolerance"]]
+            rel = "" if not np.isfinite(r["relative_difference"]) else f"{100 * r['relative_difference']:+.1f}%"
+            click.echo(f"{r['statistic']:<28}{r['measured']:>10.2f}{r['simulated']:>11.2f}{r['difference']:>9.2f}"
+                       f"{rel:>8}{tolv:>7}  {verdict}")
+        click.echo(f"wrote comparison.csv, comparison.json, psd.csv and the plots to {out}/")
+    if check and cmp.failed:
+        click.echo(f"check failed: {', '.join(r['statistic'] for r in cmp.failed)} outside tolerance", err=True)
+        sys.exit(1)
 
 
 @main.command("receptance")

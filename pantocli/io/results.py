@@ -86,3 +86,34 @@ def write_simulation(outcome: SimulationOutcome, out_dir: Path | str, config_pat
                                    support_uplift_frame(sp)))
     files.append(write_json(out_dir / "summary.json", summary_dict(outcome, config_path)))
     return files
+
+
+def write_comparison(cmp, out_dir: Path) -> list[Path]:
+    """comparison.csv, comparison.json, psd.csv, aligned.csv and the comparison plot of a record."""
+    import numpy as np
+    import pandas as pd
+
+    from pantocli.io.figures import save_figure
+    from pantocli.plot.figures import comparison_figure
+
+    out_dir = Path(out_dir)
+    files = [write_csv(out_dir / "comparison.csv", pd.DataFrame(cmp.rows))]
+    rec = cmp.record
+    files.append(write_json(out_dir / "comparison.json", {
+        **versions(), "record": rec.source, "speed_km_h": rec.speed_km_h, "sampling_Hz": rec.sampling_Hz,
+        "offset_m": cmp.offset_m, "offset_source": cmp.offset_source, "correlation": cmp.correlation,
+        "window_m": list(cmp.window_m), "notes": cmp.notes, "statistics": cmp.rows,
+        "failed": [r["statistic"] for r in cmp.failed],
+    }))
+    psd = pd.concat([pd.DataFrame({"source": "measured", "frequency_Hz": cmp.psd["f_measured"],
+                                   "psd_N2_Hz": cmp.psd["measured"]}),
+                     pd.DataFrame({"source": "simulated", "frequency_Hz": cmp.psd["f_simulated"],
+                                   "psd_N2_Hz": cmp.psd["simulated"]})])
+    files.append(write_csv(out_dir / "psd.csv", psd))
+    pos = rec.position_m + cmp.offset_m
+    files.append(write_csv(out_dir / "aligned.csv", {
+        "position_m": pos, "measured_N": rec.force_N, "measured_filtered_N": cmp.record_filtered,
+        "measured_valid": rec.valid.astype(float),
+        "simulated_filtered_N": np.interp(pos, cmp.model_position_m, cmp.model_filtered_N)}))
+    files += save_figure(comparison_figure(cmp), out_dir / "comparison")
+    return files

@@ -345,3 +345,52 @@ def uncertainty_figure(outcome) -> Figure:
     fig.suptitle(f"uncertainty of the {outcome.info['design']} ({outcome.info['samples']} samples)")
     fig.tight_layout()
     return fig
+
+
+# --- comparison with a measured record ------------------------------------------------------------
+
+def comparison_figure(cmp) -> Figure:
+    """Force against position: the record and the model, filtered, over the window and a span
+    either side; and their power spectral densities and histograms over the window."""
+    a, b = cmp.window_m
+    fig, axes = plt.subplots(3, 1, figsize=(10.0, 10.0), dpi=DPI)
+    ax = axes[0]
+    pos = cmp.record.position_m + cmp.offset_m
+    span = (b - a)
+    view = (pos >= a - span / 2) & (pos <= b + span / 2)
+    mview = (cmp.model_position_m >= a - span / 2) & (cmp.model_position_m <= b + span / 2)
+    ax.plot(cmp.model_position_m[mview], cmp.model_filtered_N[mview], color="C0", lw=1.2, label="model (0-20 Hz)")
+    ax.plot(pos[view], cmp.record_filtered[view], color="C3", lw=1.0, alpha=0.85, label="measured (0-20 Hz)")
+    gaps = ~cmp.record.valid & view
+    if gaps.any():
+        ax.plot(pos[gaps], np.full(int(gaps.sum()), float(np.nanmin(cmp.record_filtered[view]))), "k|", ms=6,
+                label="missing samples")
+    ax.axvspan(a, b, color="0.93", zorder=0)
+    ax.set_xlabel("position [m]")
+    ax.set_ylabel("contact force [N]")
+    ax.set_title(f"measured beside the model, offset {cmp.offset_m:+.2f} m ({cmp.offset_source})")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax = axes[1]
+    ax.semilogy(cmp.psd["f_simulated"], cmp.psd["simulated"], color="C0", label="model")
+    ax.semilogy(cmp.psd["f_measured"], cmp.psd["measured"], color="C3", label="measured")
+    ax.set_xlim(0, 25)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("PSD [N^2/Hz]")
+    ax.set_title("power spectral density over the window (Welch)")
+    ax.legend()
+    ax.grid(alpha=0.3, which="both")
+    ax = axes[2]
+    rin = (pos >= a) & (pos <= b) & cmp.record.valid & np.isfinite(cmp.record_filtered)
+    min_ = (cmp.model_position_m >= a) & (cmp.model_position_m <= b)
+    bins = np.linspace(min(np.nanmin(cmp.record_filtered[rin]), cmp.model_filtered_N[min_].min()),
+                       max(np.nanmax(cmp.record_filtered[rin]), cmp.model_filtered_N[min_].max()), 40)
+    ax.hist(cmp.model_filtered_N[min_], bins=bins, density=True, alpha=0.6, color="C0", label="model")
+    ax.hist(cmp.record_filtered[rin], bins=bins, density=True, alpha=0.6, color="C3", label="measured")
+    ax.set_xlabel("contact force (0-20 Hz) [N]")
+    ax.set_ylabel("density")
+    ax.set_title("distribution over the window")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig

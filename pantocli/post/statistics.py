@@ -20,6 +20,9 @@ from pantocli.post.filters import butter_sos, sosfiltfilt
 from pantocli.solve.common import SimulationResult
 
 EN50119_MAX_N = 350.0
+# a sample within a micrometre of the window's edge is inside it (a record aligned by cross-correlation
+# lands a fraction of a micrometre off the model's own grid)
+WINDOW_TOL_M = 1e-6
 WAVE_SPEED_WARNING_RATIO = 0.7
 
 
@@ -60,12 +63,12 @@ def statistics(config: SimulationConfig, res: SimulationResult, filtered_N: NDAr
     """Statistics of pantograph p over the window (population standard deviation)."""
     a, b = window_m(config)
     pos = res.position_m[:, p]
-    inside = (pos >= a - 1e-9) & (pos <= b + 1e-9)
+    inside = (pos >= a - WINDOW_TOL_M) & (pos <= b + WINDOW_TOL_M)
     fw = filtered_N[inside, p]
     raw = res.contact_force_N[inside, p]
     mean = float(np.mean(fw))
     std = float(np.std(fw))
-    sup_in = (res.support_x_m >= a - 1e-9) & (res.support_x_m <= b + 1e-9)
+    sup_in = (res.support_x_m >= a - WINDOW_TOL_M) & (res.support_x_m <= b + WINDOW_TOL_M)
     # rise at the window's steady arms while this pantograph is in the window (with several
     # pantographs each gets its own passage; for one, this is the largest rise of the whole run)
     rise = res.support_height_m[inside][:, sup_in] - res.support_height_m[0, sup_in]
