@@ -184,11 +184,17 @@ def compare(config, outcome, rec: Record, tolerances: dict[str, float], offset_m
     mx, mf = res.position_m[:, 0], outcome.filtered_N[:, 0]
     rf = filter_record(rec, config.run.filter_cutoff_Hz, config.run.filter_order)
     notes = list(rec.notes)
+    if offset_m is None and rec.has_position and (rec.position_m[-1] < a or rec.position_m[0] > b):
+        raise ConfigError(f"{rec.source}: the record covers {rec.position_m[0]:.1f} - {rec.position_m[-1]:.1f} m of the "
+                          f"line, not the whole window {a:g} - {b:g} m (give --offset-m if its positions are shifted)")
     if offset_m is None:
         length = rec.position_m[-1] - rec.position_m[0]
         guess = 0.0 if rec.has_position else (a + b) / 2 - (rec.position_m[0] + length / 2)
         settle = mx >= mx[0] + span            # leave the model's first span (the start-up) out of the match
-        offset, corr = align(mx[settle], mf[settle], rec.position_m, rf, span, guess)
+        try:
+            offset, corr = align(mx[settle], mf[settle], rec.position_m, rf, span, guess)
+        except ConfigError as exc:
+            raise ConfigError(f"{rec.source}: {exc}") from None
         source = "estimated by cross-correlation"
     else:
         offset, corr, source = float(offset_m), None, "given"
