@@ -170,7 +170,8 @@ def blame(field: str, path: Path | str, sources: dict[str, Path] | None = None,
     return str(path), field
 
 
-_UNION_TAGS = {"plackett-burman", "ccd", "fit-rsm", "optimise-de", "sweep", "morris", "sobol", "nsga2", "uncertainty"}
+_UNION_TAGS = {"plackett-burman", "ccd", "fit-rsm", "optimise-de", "sweep", "morris", "sobol", "nsga2", "uncertainty",
+               "calibrate"}
 _LEADING_FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*(?:\.[A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*)*): ")
 
 

@@ -104,6 +104,29 @@ def read_uncertainty(folder: Path):
                               info=json.loads(_need(folder / "uncertainty.json").read_text()))
 
 
+# calibration.json, residuals.csv, spread.csv, calibrated_<piece>.yaml --------------------------------
+
+def write_calibration(outcome, folder: Path, pieces: dict[str, tuple[str, dict[str, Any]]]) -> None:
+    import yaml
+
+    from pantocli.io.writers import atomic_write
+
+    write_table(folder / "residuals.csv", outcome.residuals)
+    write_table(folder / "spread.csv", outcome.spread)
+    for kind, (header, data) in pieces.items():
+        text = header + yaml.safe_dump(data, sort_keys=False)
+        atomic_write(folder / f"calibrated_{kind}.yaml", lambda fh, text=text: fh.write(text))
+    write_json(folder / "calibration.json", outcome.info)
+
+
+def read_calibration(folder: Path):
+    from pantocli.study.calibrate import CalibrationOutcome
+
+    info = json.loads(_need(folder / "calibration.json").read_text())
+    return CalibrationOutcome(folder=folder, best=info["best"], residuals=pd.read_csv(_need(folder / "residuals.csv")),
+                              spread=pd.read_csv(_need(folder / "spread.csv")), info=info)
+
+
 def jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {k: jsonable(v) for k, v in obj.items()}

@@ -394,3 +394,23 @@ def comparison_figure(cmp) -> Figure:
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def calibration_figure(outcome, runs: pd.DataFrame | None) -> Figure:
+    """The misfit of every run against each unknown: a sharp valley where the data pin a value
+    down, a flat floor where they cannot tell."""
+    names = list(outcome.info["unknowns"])
+    fig, axes = _fig((4.2 * len(names), 3.6), 1, len(names), squeeze=False)
+    if runs is not None and "misfit" in runs.columns:
+        for ax, n in zip(axes.ravel(), names, strict=True):
+            ok = runs[np.isfinite(runs["misfit"])]
+            ax.semilogy(ok[n], ok["misfit"], ".", color="C0", alpha=0.6)
+            ax.axvline(outcome.best[n], color="C3", lw=1.5, label="best")
+            ax.set_xlabel(n)
+            ax.set_ylabel("misfit")
+            row = outcome.spread[outcome.spread["unknown"] == n].iloc[0]
+            ax.set_title(f"{n}: {row['verdict']}", fontsize=9)
+            ax.grid(alpha=0.3, which="both")
+    fig.suptitle("calibration: misfit of every run")
+    fig.tight_layout()
+    return fig

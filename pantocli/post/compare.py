@@ -139,10 +139,12 @@ def stats_of(pos: NDArray, raw: NDArray, filt: NDArray, valid: NDArray, a: float
 
 
 def welch_psd(x: NDArray, fs: float) -> tuple[NDArray, NDArray]:
+    """Welch's PSD with segments of half the record (Hann, half overlap: three averages), which
+    keeps a resolution of about 2 fs / n for the short windows of a contact-force evaluation."""
     from scipy.signal import welch
 
-    n = min(len(x), int(2 ** np.floor(np.log2(max(16, len(x) // 4)))))
-    return welch(x - np.mean(x), fs=fs, nperseg=n)
+    n = max(8, (len(x) // 2) & ~1)
+    return welch(x - np.mean(x), fs=fs, nperseg=min(n, len(x)))
 
 
 def band_powers(f: NDArray, p: NDArray, bands: list[tuple[float, float]]) -> list[float]:

@@ -42,6 +42,8 @@ class DEResult:
     success: bool
     message: str
     history: list[tuple[int, float, list[float]]] = field(default_factory=list)
+    population: NDArray[np.float64] | None = None           # the final population (NP, k)
+    population_energies: NDArray[np.float64] | None = None  # their objective values
 
 
 def penalised(values: dict[str, float], response: str, minimise: bool,
@@ -113,4 +115,7 @@ def minimise(objective: Callable[[NDArray[np.float64]], float], bounds: list[tup
         **kwargs,
     )
     return DEResult(x=np.asarray(res.x), fun=float(res.fun), nfev=points[0] or int(res.nfev), nit=int(res.nit),
-                    success=bool(res.success), message=str(res.message), history=history)
+                    success=bool(res.success), message=str(res.message), history=history,
+                    population=np.asarray(res.get("population")) if "population" in res else None,
+                    population_energies=np.asarray(res.get("population_energies"))
+                    if "population_energies" in res else None)

@@ -40,7 +40,7 @@ def _load() -> None:
     if _LOADED:
         return
     _LOADED = True
-    from pantocli.study import morris, nsga2, sobol, steps, uncertainty  # noqa: F401  (modules register)
+    from pantocli.study import calibrate, morris, nsga2, sobol, steps, uncertainty  # noqa: F401  (they register)
 
     for kind, fn in (("plackett-burman", steps.plackett_burman_step), ("ccd", steps.ccd_step),
                      ("fit-rsm", steps.fit_rsm_step), ("optimise-de", steps.optimise_step),

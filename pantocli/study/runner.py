@@ -44,12 +44,20 @@ class RunSpec:
     speeds_km_h: tuple[float, ...]
     solver: str = "fast"
     meta: dict[str, Any] = field(default_factory=dict)
+    bands_Hz: tuple[tuple[float, float], ...] = ()    # PSD band powers to add to the row (calibration)
 
     @property
     def input_hash(self) -> str:
-        payload = json.dumps({"base": self.base, "overrides": self.overrides, "speeds": list(self.speeds_km_h),
-                              "solver": self.solver, "version": __version__}, sort_keys=True, default=float)
-        return hashlib.sha256(payload.encode()).hexdigest()[:16]
+        payload = {"base": self.base, "overrides": self.overrides, "speeds": list(self.speeds_km_h),
+                   "solver": self.solver, "version": __version__}
+        if self.bands_Hz:
+            payload["bands"] = [list(b) for b in self.bands_Hz]
+        return hashlib.sha256(json.dumps(payload, sort_keys=True, default=float).encode()).hexdigest()[:16]
+
+
+def band_column(lo: float, hi: float, speed_km_h: float) -> str:
+    """Column of a PSD band power in runs.csv, e.g. ``band_power_0_5Hz@305kmh`` [N^2]."""
+    return f"band_power_{lo:g}_{hi:g}Hz@{speed_km_h:g}kmh"
 
 
 def stat_column(statistic: str, speed_km_h: float, pantograph: int = 1) -> str:
@@ -135,9 +143,12 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
             points.setdefault(spec.solver, []).append((cfg, float(v)))
             owner.setdefault(spec.solver, []).append(k)
     walls = [0.0] * len(specs)
+    from pantocli.post.compare import band_powers, welch_psd
+    from pantocli.post.statistics import window_m
+
     for solver, pts in points.items():
         outcomes = simulate_points(pts, solver=solver, cache=_worker_cache(), max_batch=max_batch)
-        for k, sp in zip(owner[solver], outcomes, strict=True):
+        for i, (k, sp) in enumerate(zip(owner[solver], outcomes, strict=True)):
             row = rows[k]
             if row.get("status") == "failed":
                 continue
@@ -150,6 +161,13 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
                     row[stat_column(name, sp.speed_km_h, p.index + 1)] = value
                 row[stat_column("en50119_pass", sp.speed_km_h, p.index + 1)] = bool(p.checks["en50119_pass"])
             row[f"speed_over_wave_speed@{sp.speed_km_h:g}kmh"] = sp.pantographs[0].checks["speed_over_wave_speed"]
+            if specs[k].bands_Hz:
+                a, b = window_m(pts[i][0])
+                pos = sp.result.position_m[:, 0]
+                inside = (pos >= a) & (pos <= b)
+                f, pxx = welch_psd(sp.filtered_N[inside, 0], 1.0 / sp.result.t_s[1])
+                for (lo, hi), value in zip(specs[k].bands_Hz, band_powers(f, pxx, list(specs[k].bands_Hz)), strict=True):
+                    row[band_column(lo, hi, sp.speed_km_h)] = value
     for k, row in enumerate(rows):
         if "status" not in row:
             bad = [c for c, v in row.items() if isinstance(v, float) and not math.isfinite(v)]

@@ -304,8 +304,73 @@ class UncertaintyStep(_GlobalStep):
     responses: list[str] | None = None
 
 
+class Target(_Frozen):
+    """A measured value to fit: a statistic at a speed, or the power of the filtered force in a band."""
+
+    statistic: Literal[STATISTIC_NAMES] | None = None  # type: ignore[valid-type]
+    band_Hz: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = Field(
+        default=None, description="[lo, hi): the PSD of the filtered force integrated over it [N^2].")
+    speed_km_h: Annotated[float, Field(gt=0)]
+    value: float = Field(description="The measured value (statistic in its unit, band power in N^2).")
+    weight: Annotated[float, Field(gt=0)] = 1.0
+
+    @model_validator(mode="after")
+    def _one(self) -> Target:
+        if (self.statistic is None) == (self.band_Hz is None):
+            raise ValueError("give statistic or band_Hz")
+        if self.band_Hz is not None and self.band_Hz[0] >= self.band_Hz[1]:
+            raise ValueError(f"band_Hz: [{self.band_Hz[0]:g}, {self.band_Hz[1]:g}] must increase")
+        if self.value == 0:
+            raise ValueError("value: 0 cannot be a target of a relative misfit")
+        return self
+
+    @property
+    def label(self) -> str:
+        what = self.statistic or f"band_power_{self.band_Hz[0]:g}_{self.band_Hz[1]:g}Hz"
+        return f"{what}@{self.speed_km_h:g}kmh"
+
+
+class Measured(_Frozen):
+    """Targets from a measured record: the statistics (and band powers) `panto compare` computes."""
+
+    file: str = Field(description="The record (CSV), relative to the study file.")
+    speed_km_h: Annotated[float, Field(gt=0)] | None = Field(default=None, description="Default: its header.")
+    statistics: list[Literal[STATISTIC_NAMES]] = Field(  # type: ignore[valid-type]
+        default_factory=lambda: ["mean_contact_force_N", "std_contact_force_N", "stat_max_contact_force_N",
+                                 "stat_min_contact_force_N"])
+    bands_Hz: list[tuple[float, float]] = Field(default_factory=list)
+    weight: Annotated[float, Field(gt=0)] = 1.0
+
+
+class CalibrateStep(_Step):
+    """Fit unknown config values to measured statistics by DE on the simulator."""
+
+    type: Literal["calibrate"]
+    unknowns: list[str] = Field(min_length=1, description="Factor names: the config paths to fit, in their ranges.")
+    targets: list[Target] = Field(default_factory=list)
+    measured: Measured | None = None
+    strategy: str = "rand1bin"
+    mutation: Annotated[float, Field(gt=0, le=2)] | tuple[float, float] = 0.8
+    recombination: Annotated[float, Field(ge=0, le=1)] = 0.9
+    popsize: Annotated[int, Field(ge=4)] = 10
+    maxiter: Annotated[int, Field(ge=1)] = 15
+    tol: Annotated[float, Field(ge=0)] = 0.0
+    near_optimal: Annotated[float, Field(gt=0, le=10)] = Field(
+        default=0.5, description="Runs with a misfit at most (1 + this) x the best (+ misfit_floor) are near-optimal.")
+    misfit_floor: Annotated[float, Field(ge=0, le=1)] = Field(
+        default=1e-4, description="Added to the near-optimal threshold: 1e-4 is a relative residual of 1 % rms.")
+    profile_points: Annotated[int, Field(ge=3, le=101)] = Field(
+        default=7, description="Runs per unknown in the identifiability profile.")
+
+    @model_validator(mode="after")
+    def _some_target(self) -> CalibrateStep:
+        if not self.targets and self.measured is None:
+            raise ValueError("give targets (a table) or measured (a record)")
+        return self
+
+
 Step = Annotated[PlackettBurmanStep | CCDStep | FitRSMStep | OptimiseDEStep | SweepStep | MorrisStep | SobolStep
-                 | NSGA2Step | UncertaintyStep, Field(discriminator="type")]
+                 | NSGA2Step | UncertaintyStep | CalibrateStep, Field(discriminator="type")]
 
 
 def _relative_out(v: str | None) -> str | None:
@@ -376,6 +441,10 @@ class StudyConfig(_Frozen):
                 if st.reference_point is not None and len(st.reference_point) != n_obj:
                     problems.append(f"{where}.reference_point: {len(st.reference_point)} value(s) for {n_obj} "
                                     "objectives")
+            if isinstance(st, CalibrateStep):
+                for j, n in enumerate(st.unknowns):
+                    if n not in fnames:
+                        problems.append(f"{where}.unknowns[{j}]: unknown factor '{n}' (known: {', '.join(fnames)})")
             if isinstance(st, UncertaintyStep):
                 for j, t in enumerate(st.tolerances):
                     if t.factor not in fnames:
