@@ -437,6 +437,13 @@ def _report(ctx, step, result) -> None:
         if len(result.pareto):
             cols = [*result.info["factors"], *[o["output"] for o in result.info["objectives"]]]
             echo(_table(result.pareto, cols))
+    elif step.type == "calibrate":
+        i = result.info
+        echo(f"best: {', '.join(f'{k} = {v:.6g}' for k, v in i['best'].items())}; misfit {i['misfit']:.4g} "
+             f"({i['fe_runs']} FE runs)")
+        echo(_table(result.residuals, ["target", "measured", "simulated", "relative_residual", "weight"]))
+        for line in i["verdicts"]:
+            echo(f"  {line}")
     elif step.type == "uncertainty":
         echo(f"{result.info['samples']} samples around the {result.info['design']} ({result.info['failed']} failed)")
         echo(_table(result.table, ["response", "mean", "std", "p5", "p50", "p95"]))

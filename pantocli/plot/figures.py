@@ -375,6 +375,9 @@ def comparison_figure(cmp) -> Figure:
     ax.semilogy(cmp.psd["f_simulated"], cmp.psd["simulated"], color="C0", label="model")
     ax.semilogy(cmp.psd["f_measured"], cmp.psd["measured"], color="C3", label="measured")
     ax.set_xlim(0, 25)
+    band = np.concatenate([cmp.psd["simulated"][cmp.psd["f_simulated"] <= 25], cmp.psd["measured"][cmp.psd["f_measured"] <= 25]])
+    top = float(np.nanmax(band)) if band.size else 1.0
+    ax.set_ylim(top * 1e-5, top * 3)      # the filter's stop band would stretch the axis over 20 decades
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("PSD [N^2/Hz]")
     ax.set_title("power spectral density over the window (Welch)")

@@ -10,12 +10,14 @@ the weighted mean of the squared relative residuals,
 
 each generation's runs batched through the solver (and reused by input hash on ``--resume``).
 
-What the data pin down: each unknown is swept across its range with the others at their best
-values (a profile, ``profile_points`` runs each); the values where the misfit stays near-optimal
-(at most (1 + ``near_optimal``) times the best, plus ``misfit_floor``, a relative residual of
-1 % rms: the noise of measured statistics) span a share of its range. Under 20 %: pinned down;
-over 50 %: the targets cannot tell (not identifiable); between: weakly. The spread over the
-final population and the near-optimal runs of the search are reported beside. Four statistics
+What the data pin down: a run is near-optimal when its misfit is at most (1 + ``near_optimal``)
+times the best, plus ``misfit_floor`` (a relative residual of 1 % rms: the noise of measured
+statistics). An unknown's near-optimal values span a share of its range, the larger of: along a
+profile (the unknown swept across its range, the others at their best, ``profile_points`` runs:
+it finds directions the data do not see), and over the near-optimal runs of the search (they
+sample the valley in every direction: two unknowns that compensate each other each look sharp
+on a profile). Under 20 %: pinned down; over 50 %: not identifiable from these targets;
+between: weakly determined. Four statistics
 at one speed identify at most a few unknowns, and only those they respond to; the verdicts say
 which.
 
@@ -174,19 +176,26 @@ def run(ctx, step) -> CalibrationOutcome:
         rng = hi[j] - lo[j]
         prof = profile[j]
         ok = [*prof[prof["misfit"] <= threshold][n].tolist(), best[n]]
-        share = float((max(ok) - min(ok)) / rng)
+        profile_share = float((max(ok) - min(ok)) / rng)
+        # near-optimal runs of the search sample the valley in every direction at once: two
+        # unknowns that compensate each other each look sharp on their own profile
+        runs_share = float((near[n].max() - near[n].min()) / rng) if len(near) > 1 else 0.0
+        share = max(profile_share, runs_share)
         spread.append({"unknown": n, "path": cfg.factor(n).path, "best": best[n], "low": lo[j], "high": hi[j],
                        "population_min": float(pop[:, j].min()), "population_max": float(pop[:, j].max()),
                        "population_std": float(pop[:, j].std()), "near_optimal_runs": len(near),
                        "near_optimal_min": float(near[n].min()) if len(near) else best[n],
                        "near_optimal_max": float(near[n].max()) if len(near) else best[n],
                        "profile_near_optimal_min": min(ok), "profile_near_optimal_max": max(ok),
+                       "profile_share_of_range": profile_share, "runs_share_of_range": runs_share,
                        "near_optimal_share_of_range": share, "verdict": verdict(share)})
     spread_df = pd.DataFrame(spread)
-    words = [f"{s['unknown']} ({s['path']}): {s['verdict']} -- best {s['best']:.6g}; with the others at their best, "
-             f"the misfit stays near-optimal from {s['profile_near_optimal_min']:.6g} to "
-             f"{s['profile_near_optimal_max']:.6g}, {100 * s['near_optimal_share_of_range']:.0f} % of its range "
-             f"[{s['low']:.6g}, {s['high']:.6g}]" for s in spread]
+    words = [f"{s['unknown']} ({s['path']}): {s['verdict']} -- best {s['best']:.6g}; near-optimal from "
+             f"{min(s['near_optimal_min'], s['profile_near_optimal_min']):.6g} to "
+             f"{max(s['near_optimal_max'], s['profile_near_optimal_max']):.6g}: "
+             f"{100 * s['near_optimal_share_of_range']:.0f} % of its range [{s['low']:.6g}, {s['high']:.6g}] "
+             f"({100 * s['profile_share_of_range']:.0f} % with the others held at their best, "
+             f"{100 * s['runs_share_of_range']:.0f} % over the search's near-optimal runs)" for s in spread]
     info = {"kind": "calibrate", "unknowns": names, "best": best, "misfit": res.fun, "fe_runs": len(rows),
             "generations": res.nit, "targets": [t.model_dump() for t in targets], "verdicts": words,
             "near_optimal": step.near_optimal, "misfit_floor": step.misfit_floor,

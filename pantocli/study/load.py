@@ -54,6 +54,7 @@ SMOKE_STEPS = {
     "sobol": lambda st: {"n": 4} if st.get("objective", "simulator") == "simulator" else {"n": min(st.get("n", 64), 64)},
     "nsga2": lambda st: {"population": 8, "generations": 2},
     "uncertainty": lambda st: {"samples": 8},
+    "calibrate": lambda st: {"popsize": 4, "maxiter": 1, "profile_points": 3},
 }
 
 

@@ -24,6 +24,7 @@ from pantocli.errors import ConfigError, ModelError
 from pantocli.study import designs
 from pantocli.study.load import Study
 from pantocli.study.schema import (
+    CalibrateStep,
     CCDStep,
     FitRSMStep,
     MorrisStep,
@@ -151,6 +152,28 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
                         shown = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
                         problems.append(f"{where}: the corner ({shown}) of the factors' box is not a valid model: "
                                         f"{err}; narrow the factors' ranges")
+                        break
+        elif isinstance(step, CalibrateStep):
+            if step.strategy not in DE_STRATEGIES:
+                problems.append(f"{where}.strategy: {clip(step.strategy)} is not a DE strategy of scipy")
+            speeds = sorted({t.speed_km_h for t in step.targets})
+            if step.measured is not None:
+                from pantocli.io.records import read_record
+
+                try:
+                    rec = read_record((path.parent / step.measured.file), step.measured.speed_km_h, None,
+                                      study.base.run.filter_cutoff_Hz)
+                    speeds.append(rec.speed_km_h)
+                except ConfigError as exc:
+                    problems += [f"{where}.measured.file: {p}" for p in exc.problems]
+            corners = np.array(list(itertools.product([-1.0, 1.0], repeat=len(step.unknowns))))
+            if speeds and 2 ** len(step.unknowns) <= MAX_CORNERS:
+                for point in _design_points(study, list(step.unknowns), corners):
+                    err = _check_point(study, point, sorted(set(speeds)))
+                    if err:
+                        shown = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
+                        problems.append(f"{where}: the corner ({shown}) of the unknowns' box is not a valid model: "
+                                        f"{err}")
                         break
         elif isinstance(step, UncertaintyStep):
             if step.objective == "simulator" and step.design.set is not None:
