@@ -45,28 +45,25 @@ def _named(name: str, folders: list[Path]) -> Path | None:
     return None
 
 
-def run_file(name: str) -> Path:
-    """A run file given on the command line: a path, or a name in ./configs or the shipped configs."""
+def _named_file(kind: str, what: str, name: str) -> Path:
     p = Path(name)
     if p.is_file():
         return p
-    folders = [Path("configs"), data_root("configs")]
+    folders = [Path(kind), data_root(kind)]
     found = _named(name, folders) if "/" not in name else None
     if found is None:
-        raise _not_found("run file", name, [Path("."), *folders], _known(data_root("configs")))
+        raise _not_found(what, name, [Path("."), *folders], _known(data_root(kind)))
     return found
+
+
+def run_file(name: str) -> Path:
+    """A run file given on the command line: a path, or a name in ./configs or the shipped configs."""
+    return _named_file("configs", "run file", name)
 
 
 def study_file(name: str) -> Path:
     """A study file: a path, or a name in ./studies or the shipped studies."""
-    p = Path(name)
-    if p.is_file():
-        return p
-    folders = [Path("studies"), data_root("studies")]
-    found = _named(name, folders) if "/" not in name else None
-    if found is None:
-        raise _not_found("study file", name, [Path("."), *folders], _known(data_root("studies")))
-    return found
+    return _named_file("studies", "study file", name)
 
 
 def piece_file(kind: str, ref: str, run_dir: Path) -> Path:

@@ -69,6 +69,19 @@ def _design_points(study: Study, names: list[str], coded: np.ndarray) -> list[di
     return [{study.config.factor(n).path: float(v) for n, v in zip(names, row, strict=True)} for row in phys]
 
 
+def _corners(study: Study, names: list[str], speeds: list[float], where: str, what: str) -> list[str]:
+    """The first corner of the factors' box that is not a valid model (checked up to 8 factors)."""
+    if 2 ** len(names) > MAX_CORNERS or not speeds:
+        return []
+    corners = np.array(list(itertools.product([-1.0, 1.0], repeat=len(names))))
+    for point in _design_points(study, names, corners):
+        err = _check_point(study, point, speeds)
+        if err:
+            shown = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
+            return [f"{where}: the corner ({shown}) of {what} is not a valid model: {err}; narrow the ranges"]
+    return []
+
+
 def _response_speeds(study: Study, names: list[str] | None) -> list[float]:
     cfg = study.config
     rs = [cfg.response(n) for n in names] if names else list(cfg.responses)
@@ -123,16 +136,9 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
             if step.popsize * len(names) < 5:
                 problems.append(f"{where}.popsize: {step.popsize} x {len(names)} factor(s) = "
                                 f"{step.popsize * len(names)} trial vectors a generation; scipy needs at least 5")
-            if step.objective == "simulator" and 2 ** len(names) <= MAX_CORNERS:
+            if step.objective == "simulator":
                 speeds = _response_speeds(study, [step.response] + [c.response for c in step.constraints])
-                corners = np.array(list(itertools.product([-1.0, 1.0], repeat=len(names))))
-                for point in _design_points(study, names, corners):
-                    err = _check_point(study, point, speeds)
-                    if err:
-                        shown = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
-                        problems.append(f"{where}: the corner ({shown}) of the search box is not a valid model: "
-                                        f"{err}; narrow the factors' ranges")
-                        break
+                problems += _corners(study, names, speeds, where, "the search box")
         elif isinstance(step, (MorrisStep, SobolStep, NSGA2Step)):
             names = step.factors or [f.name for f in cfg.factors]
             paths = [cfg.factor(n).path for n in names]
@@ -143,16 +149,8 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
                 wanted = [o.response for o in step.objectives] + [c.response for c in step.constraints]
             else:
                 wanted = step.responses
-            if step.objective == "simulator" and 2 ** len(names) <= MAX_CORNERS and not dup:
-                speeds = _response_speeds(study, wanted)
-                corners = np.array(list(itertools.product([-1.0, 1.0], repeat=len(names))))
-                for point in _design_points(study, names, corners):
-                    err = _check_point(study, point, speeds)
-                    if err:
-                        shown = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
-                        problems.append(f"{where}: the corner ({shown}) of the factors' box is not a valid model: "
-                                        f"{err}; narrow the factors' ranges")
-                        break
+            if step.objective == "simulator" and not dup:
+                problems += _corners(study, names, _response_speeds(study, wanted), where, "the factors' box")
         elif isinstance(step, CalibrateStep):
             if step.strategy not in DE_STRATEGIES:
                 problems.append(f"{where}.strategy: {clip(step.strategy)} is not a DE strategy of scipy")
@@ -166,15 +164,7 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
                     speeds.append(rec.speed_km_h)
                 except ConfigError as exc:
                     problems += [f"{where}.measured.file: {p}" for p in exc.problems]
-            corners = np.array(list(itertools.product([-1.0, 1.0], repeat=len(step.unknowns))))
-            if speeds and 2 ** len(step.unknowns) <= MAX_CORNERS:
-                for point in _design_points(study, list(step.unknowns), corners):
-                    err = _check_point(study, point, sorted(set(speeds)))
-                    if err:
-                        shown = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
-                        problems.append(f"{where}: the corner ({shown}) of the unknowns' box is not a valid model: "
-                                        f"{err}")
-                        break
+            problems += _corners(study, list(step.unknowns), sorted(set(speeds)), where, "the unknowns' box")
         elif isinstance(step, UncertaintyStep):
             if step.objective == "simulator" and step.design.set is not None:
                 speeds = _response_speeds(study, step.responses)
