@@ -571,9 +571,12 @@ def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failure
 @click.argument("name")
 @click.option("--steps", "only", default=None, help="Comma-separated step names to run (default: all).")
 @click.option("--no-report", is_flag=True, help="Skip report.html / report.md at the end.")
+@click.option("--check", "checks", multiple=True, type=click.Choice(sorted(_CHECKS)),
+              help="Exit 1 when a variant of a sweep step fails this standard's check at a speed (listed).")
 @_study_options
 @_handle_errors
-def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failures, smoke, batch, backend, scheduler):
+def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow_failures, smoke, batch, backend,
+              scheduler):
     """Run studies/NAME.yaml (or a path) end to end, each step in its own subfolder."""
     import time
 
@@ -590,6 +593,9 @@ def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failure
             raise ConfigError(f"--steps: unknown step {unknown[0]!r} (steps: {', '.join(s.folder for s in all_steps)})")
     ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=wanted, smoke=smoke)
     steps = [s for s in ctx.study.config.steps if wanted is None or s.folder in wanted]
+    if checks and not any(s.type == "sweep" for s in steps):
+        raise ConfigError(f"--check: {ctx.study.path} runs no sweep step{'s' if wanted else ''}; the check judges a "
+                          "sweep's variants at its speeds")
     t0 = time.perf_counter()
     with _study_folder(ctx):
         for step in steps:
@@ -610,7 +616,22 @@ def study_cmd(name, only, no_report, out_dir, jobs, resume, quiet, allow_failure
     if not quiet:
         click.echo(f"\nstudy {ctx.study.config.name}: {len(steps)} step(s) in {time.perf_counter() - t0:.1f} s -> {ctx.out}/"
                    + ("" if no_report else f" (report: {ctx.out / 'report.html'})"))
+    failed = []
+    for name_ in checks:
+        col, text = {"en50119": "en50119_pass", "en50367": "en50367_pass"}[name_], _CHECKS[name_][1]
+        for st in steps:
+            if st.type == "sweep":
+                t = ctx.state[st.folder].table
+                bad = t[~t[col].astype(bool)]
+                if len(bad):
+                    failed.append(f"check {name_} failed in {st.folder} at "
+                                  + ", ".join(f"{r['variant']} {r['speed_km_h']:g} km/h" for _, r in bad.iterrows())
+                                  + f" ({text})")
+    for line in failed:
+        click.echo(line, err=True)
     _finish(ctx, allow_failures)
+    if failed:
+        sys.exit(1)
 
 
 @main.command("plot")

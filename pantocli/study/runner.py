@@ -160,6 +160,8 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
                 for name, value in p.statistics.as_dict().items():
                     row[stat_column(name, sp.speed_km_h, p.index + 1)] = value
                 row[stat_column("en50119_pass", sp.speed_km_h, p.index + 1)] = bool(p.checks["en50119_pass"])
+                row[stat_column("en50367_pass", sp.speed_km_h, p.index + 1)] = bool(
+                    p.checks["en50367_mean_below_upper_limit"])
             row[f"speed_over_wave_speed@{sp.speed_km_h:g}kmh"] = sp.pantographs[0].checks["speed_over_wave_speed"]
             if specs[k].bands_Hz:
                 a, b = window_m(pts[i][0])

@@ -462,6 +462,7 @@ def sweep_step(ctx: StudyContext, step: SweepStep) -> SweepOutcome:
             row[s] = r.get(stat_column(s, v), float("nan"))
         ok = r["status"] == "ok"
         row["en50119_pass"] = bool(r.get(stat_column("en50119_pass", v))) if ok else False
+        row["en50367_pass"] = bool(r.get(stat_column("en50367_pass", v), True)) if ok else False
         row["speed_over_wave_speed"] = r.get(f"speed_over_wave_speed@{v:g}kmh", float("nan"))
         rows.append(row)
     table = pd.DataFrame(rows)

@@ -260,3 +260,23 @@ def test_de_on_the_simulator_resumes(tiny_study, tmp_path):
     again = pd.read_csv(tmp_path / "o" / "de" / "runs.csv")
     assert (again["wall_time_s"].to_numpy() == first["wall_time_s"].to_numpy()).all()   # nothing rerun
     assert json.loads((tmp_path / "o" / "de" / "optimum.json").read_text())["x"] == opt1["x"]
+
+
+def test_study_check_en50119_lists_failing_speeds(tiny_study, tmp_path):
+    data = yaml.safe_load(tiny_study.read_text())
+    data["steps"] = [{"type": "sweep", "name": "sweep", "speeds_km_h": [200, 400],
+                      "variants": [{"name": "original"}, {"name": "pushy", "set": {"pantograph.static_force_N": 400.0}}]}]
+    p = tmp_path / "check.yaml"
+    p.write_text(yaml.safe_dump(data))
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o"), "--jobs", "1", "--quiet",
+                                    "--no-report", "--check", "en50119"])
+    sweep = pd.read_csv(tmp_path / "o" / "sweep" / "sweep.csv")
+    bad = sweep[~sweep["en50119_pass"]]
+    assert len(bad) > 0 and res.exit_code == 1
+    for _, r in bad.iterrows():
+        assert f"{r['variant']} {r['speed_km_h']:g} km/h" in res.output
+    # a study without a sweep step cannot be checked: refused up front
+    data["steps"] = [{"type": "plackett-burman", "name": "screening"}]
+    p.write_text(yaml.safe_dump(data))
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o2"), "--check", "en50119"])
+    assert res.exit_code == 2 and "runs no sweep step" in res.output
