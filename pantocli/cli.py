@@ -348,6 +348,14 @@ def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch
     out = Path(out_dir) if out_dir else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
     check_target(out, "--out" if out_dir else f"{study.path}: out")
     preflight(study, backend=backend, scheduler=scheduler, only=only)
+    if not quiet:
+        c = study.base.catenary.contact_wire.wave_speed_m_s
+        speeds = sorted({v for r in cfg.responses for v in r.speeds}
+                        | {v for st in cfg.steps if st.type == "sweep" for v in st.speeds_km_h})
+        fast = [v for v in speeds if v / 3.6 >= 0.7 * c]
+        if fast:
+            click.echo(f"warning: {', '.join(f'{v:g}' for v in fast)} km/h: at or above 70 % of the contact wire's wave "
+                       f"speed ({c * 3.6:.0f} km/h); EN 50119 asks for at most 70 % ({0.7 * c * 3.6:.0f} km/h)", err=True)
     runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch,
                     log=None if quiet else (lambda s: click.echo(s, err=True)))
     log = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
