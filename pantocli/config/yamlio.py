@@ -78,6 +78,16 @@ def parse_yaml(text: str, source: str) -> Any:
         raise ConfigError(f"{source}: nested too deeply") from None
 
 
+def decode_utf8(data: bytes, path: Path | str, unit: str, hint: str, codec: str = "utf-8") -> str:
+    """Bytes as UTF-8 text, or an error naming the offending byte and its line (or row)."""
+    try:
+        return data.decode(codec)
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ConfigError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}, "
+                          f"{unit} {line}); {hint}") from None
+
+
 def read_text(path: Path | str, what: str = "file") -> str:
     """Read a UTF-8 text file of at most 1 MiB; a clear error otherwise."""
     path = Path(path)
@@ -90,12 +100,7 @@ def read_text(path: Path | str, what: str = "file") -> str:
         raise ConfigError(f"{path}: cannot read {what} ({exc.strerror or exc})") from None
     if len(data) > MAX_BYTES:
         raise ConfigError(f"{path}: larger than {MAX_BYTES >> 20} MiB: not a {what} this tool reads")
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise ConfigError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}, "
-                          f"line {line}); save it as UTF-8") from None
+    text = decode_utf8(data, path, "line", "save it as UTF-8")
     if "\x00" in text:
         raise ConfigError(f"{path}: binary data (a NUL byte), not a {what}")
     return text

@@ -126,12 +126,3 @@ def read_calibration(folder: Path):
     return CalibrationOutcome(folder=folder, best=info["best"], residuals=pd.read_csv(_need(folder / "residuals.csv")),
                               spread=pd.read_csv(_need(folder / "spread.csv")), info=info)
 
-
-def jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {k: jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pantocli.config.yamlio import clip
+from pantocli.config.yamlio import clip, decode_utf8
 from pantocli.errors import ConfigError
 
 MAX_CSV_BYTES = 200 << 20
@@ -33,12 +33,7 @@ def read_csv_text(path: Path | str, what: str) -> str:
         raise ConfigError(f"{path}: cannot read {what} ({exc.strerror or exc})") from None
     if b"\x00" in data:
         raise ConfigError(f"{path}: binary data (a NUL byte), not a CSV {what}")
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise ConfigError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}, row {line}); "
-                          f"save the {what} as UTF-8 CSV") from None
+    text = decode_utf8(data, path, "row", f"save the {what} as UTF-8 CSV", codec="utf-8-sig")
     if not text.strip():
         raise ConfigError(f"{path}: empty file (a {what} needs a header row and data rows)")
     return text

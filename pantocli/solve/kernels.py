@@ -133,37 +133,6 @@ def _at1(w, a, g, i):
     return None
 
 
-def scalar(a, i, j, b, L):
-    """``a[i, j]`` of lane b: shared (2-D) or per lane (4-D, ``a[i, b // L, j, b % L]``)."""
-    raise NotImplementedError
-
-
-@overload(scalar)
-def _scalar(a, i, j, b, L):
-    if a.ndim == 2:
-        return lambda a, i, j, b, L: a[i, j]
-    if a.ndim == 4:
-        return lambda a, i, j, b, L: a[i, b // L, j, b % L]
-    return None
-
-
-def row_of(a, i, b, L):
-    """Flat offset of row ``a[i]`` in lane b's storage, and the element stride: shared (2-D) rows
-    are contiguous (stride 1); per-lane (4-D) rows step by L."""
-    raise NotImplementedError
-
-
-@overload(row_of)
-def _row_of(a, i, b, L):
-    if a.ndim == 2:
-        return lambda a, i, b, L: (i * a.shape[1], 1)
-    if a.ndim == 4:
-        def impl(a, i, b, L):
-            return (((i * a.shape[1] + b // L) * a.shape[2]) * L + b % L, L)
-        return impl
-    return None
-
-
 # ------------------------------------------------------------------------------------------------
 # band sweeps
 

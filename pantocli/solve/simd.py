@@ -249,27 +249,6 @@ def _neg(a):
 
 
 @intrinsic
-def lane(typingctx, v, k):
-    """Lane ``k`` of ``v`` as a float."""
-    if not isinstance(v, LanesType):
-        return None
-
-    w = v.w
-
-    def codegen(context, builder, sig, args):
-        # lanes are few; a chain of selects keeps k a run-time value
-        out = ir.Constant(ir.DoubleType(), 0.0)
-        h = min(w, _HALF)
-        for j, part in enumerate(_parts(builder, args[0], w)):
-            for e in range(h):
-                hit = builder.icmp_signed("==", args[1], ir.Constant(args[1].type, j * h + e))
-                out = builder.select(hit, builder.extract_element(part, ir.Constant(_I32, e)), out)
-        return out
-
-    return types.float64(v, k), codegen
-
-
-@intrinsic
 def absmax(typingctx, v):
     """The largest ``|lane|`` of ``v`` (NaN lanes are ignored by the comparison)."""
     if not isinstance(v, LanesType):
@@ -290,15 +269,4 @@ def absmax(typingctx, v):
     return types.float64(v), codegen
 
 
-@intrinsic
-def width_of(typingctx, width):
-    """The lane width W of a marker, as an int."""
-    w = width.w
-
-    def codegen(context, builder, sig, args):
-        return ir.Constant(ir.IntType(64), w)
-
-    return types.int64(width), codegen
-
-
-__all__ = ["LaneWidth", "LanesType", "absmax", "lane", "load", "splat", "store", "width_of", "zeros"]
+__all__ = ["LaneWidth", "LanesType", "absmax", "load", "splat", "store", "zeros"]

@@ -132,14 +132,12 @@ def verdict(share: float) -> str:
 
 def run(ctx, step) -> CalibrationOutcome:
     from pantocli.io.outcomes import write_calibration
-    from pantocli.io.study_io import RunsTable, now_iso, write_manifest, write_table
+    from pantocli.io.study_io import RunsTable, write_table
     from pantocli.study.optimise import DESettings, minimise
-    from pantocli.study.steps import SimulatorMap, _factor_table
+    from pantocli.study.steps import SimulatorMap, _factor_table, close_manifest, open_manifest
 
     cfg = ctx.study.config
-    folder = ctx.folder(step)
-    started = now_iso()
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, None)
+    folder, started = open_manifest(ctx, step)
     targets = list(step.targets) + (targets_from_record(ctx, step) if step.measured else [])
     names = list(step.unknowns)
     lo, hi, _ = _factor_table(ctx, names)
@@ -204,7 +202,7 @@ def run(ctx, step) -> CalibrationOutcome:
     write_table(folder / "calibration_history.csv", [{"generation": g, "best_misfit": f, **dict(zip(names, xv, strict=True))}
                                          for g, f, xv in res.history])
     write_calibration(out, folder, calibrated_pieces(ctx, best, targets, step))
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
+    close_manifest(ctx, step, started)
     return out
 
 

@@ -88,16 +88,12 @@ def sample(names: list[str], lo: NDArray, hi: NDArray, step, seed: int) -> NDArr
 
 def run(ctx, step, evaluate=None) -> MorrisOutcome:
     from pantocli.io.outcomes import write_morris
-    from pantocli.io.study_io import now_iso, write_manifest
     from pantocli.study.evaluate import evaluator_for
-    from pantocli.study.steps import StudyError, _factor_table, _responses
+    from pantocli.study.steps import StudyError, _responses, close_manifest, open_manifest, step_factors
 
     cfg = ctx.study.config
-    names = step.factors or [f.name for f in cfg.factors]
-    lo, hi, _ = _factor_table(ctx, names)
-    folder = ctx.folder(step)
-    started = now_iso()
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, None)
+    names, lo, hi = step_factors(ctx, step)
+    folder, started = open_manifest(ctx, step)
     responses = _responses(ctx, step.responses)
     X = sample(names, lo, hi, step, cfg.seed)
     ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
@@ -111,7 +107,7 @@ def run(ctx, step, evaluate=None) -> MorrisOutcome:
             "levels": step.levels, "points": len(X), "objective": ev.kind, "seed": cfg.seed}
     out = MorrisOutcome(folder=folder, factors=names, X=X, table=table, info=info)
     write_morris(out, folder)
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
+    close_manifest(ctx, step, started)
     return out
 
 

@@ -128,16 +128,12 @@ def optimise(evaluate, names: list[str], lo: NDArray, hi: NDArray, objectives: l
 
 def run(ctx, step, evaluate=None) -> NSGA2Outcome:
     from pantocli.io.outcomes import write_nsga2
-    from pantocli.io.study_io import now_iso, write_manifest
     from pantocli.study.evaluate import evaluator_for
-    from pantocli.study.steps import _factor_table
+    from pantocli.study.steps import close_manifest, open_manifest, step_factors
 
     cfg = ctx.study.config
-    names = step.factors or [f.name for f in cfg.factors]
-    lo, hi, _ = _factor_table(ctx, names)
-    folder = ctx.folder(step)
-    started = now_iso()
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, None)
+    names, lo, hi = step_factors(ctx, step)
+    folder, started = open_manifest(ctx, step)
     wanted = list(dict.fromkeys([o.response for o in step.objectives] + [c.response for c in step.constraints]))
     responses = [cfg.response(n) for n in wanted]
     objectives = [(out, o.minimise) for o in step.objectives for out in cfg.response(o.response).outputs]
@@ -162,7 +158,7 @@ def run(ctx, step, evaluate=None) -> NSGA2Outcome:
     out = NSGA2Outcome(folder=folder, evaluations=tables["evaluations"], pareto=tables["pareto"],
                        hypervolume=tables["hypervolume"], info=info)
     write_nsga2(out, folder)
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
+    close_manifest(ctx, step, started)
     return out
 
 

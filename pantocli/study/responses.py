@@ -48,11 +48,3 @@ def add_responses(row: dict[str, Any], responses: list[Response]) -> dict[str, A
         row.update(values(row, r))
     return row
 
-
-def describe(r: Response) -> str:
-    """``sigma (std_contact_force_N at 305 km/h)`` for tables and plots."""
-    if r.speed_km_h is not None:
-        at = f"at {r.speed_km_h:g} km/h"
-    else:
-        at = f"{r.aggregate} over {', '.join(f'{v:g}' for v in r.speeds)} km/h"
-    return f"{r.name} ({r.statistic} {at}{'' if r.pantograph == 1 else f', pantograph {r.pantograph}'})"

@@ -69,16 +69,12 @@ def runs_needed(k: int, n: int, second_order: bool) -> int:
 
 def run(ctx, step, evaluate=None) -> SobolOutcome:
     from pantocli.io.outcomes import write_sobol
-    from pantocli.io.study_io import now_iso, write_manifest
     from pantocli.study.evaluate import evaluator_for
-    from pantocli.study.steps import StudyError, _factor_table, _responses
+    from pantocli.study.steps import StudyError, _responses, close_manifest, open_manifest, step_factors
 
     cfg = ctx.study.config
-    names = step.factors or [f.name for f in cfg.factors]
-    lo, hi, _ = _factor_table(ctx, names)
-    folder = ctx.folder(step)
-    started = now_iso()
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, None)
+    names, lo, hi = step_factors(ctx, step)
+    folder, started = open_manifest(ctx, step)
     responses = _responses(ctx, step.responses)
     X = sample(names, lo, hi, step.n, step.second_order, cfg.seed)
     ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
@@ -93,7 +89,7 @@ def run(ctx, step, evaluate=None) -> SobolOutcome:
             "conf_level": step.conf_level}
     out = SobolOutcome(folder=folder, factors=names, X=X, table=table, second=second, info=info)
     write_sobol(out, folder)
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
+    close_manifest(ctx, step, started)
     return out
 
 

@@ -116,6 +116,26 @@ def _factor_table(ctx: StudyContext, names: list[str]) -> tuple[np.ndarray, np.n
     return lo, hi, info
 
 
+def open_manifest(ctx: StudyContext, step) -> tuple[Path, str]:
+    """A step's folder and start time, with its manifest written as begun (not ended)."""
+    folder, started = ctx.folder(step), now_iso()
+    write_manifest(folder, ctx.study, step.folder, ctx.study.config.seed, ctx.runner.n_jobs, started, None)
+    return folder, started
+
+
+def close_manifest(ctx: StudyContext, step, started: str) -> None:
+    """The step's manifest, ended now."""
+    write_manifest(ctx.folder(step), ctx.study, step.folder, ctx.study.config.seed, ctx.runner.n_jobs, started,
+                   now_iso())
+
+
+def step_factors(ctx: StudyContext, step) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The factors a step varies (default: all) and their low and high levels."""
+    names = step.factors or [f.name for f in ctx.study.config.factors]
+    lo, hi, _ = _factor_table(ctx, names)
+    return names, lo, hi
+
+
 @dataclass(frozen=True)
 class DesignOutcome:
     folder: Path

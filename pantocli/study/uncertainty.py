@@ -138,15 +138,12 @@ def design_center(ctx, step) -> tuple[str, dict[str, float]]:
 
 def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
     from pantocli.io.outcomes import write_uncertainty
-    from pantocli.io.study_io import now_iso, write_manifest
     from pantocli.study.evaluate import evaluator_for
     from pantocli.study.responses import speeds_of
-    from pantocli.study.steps import _responses
+    from pantocli.study.steps import _responses, close_manifest, open_manifest
 
     cfg = ctx.study.config
-    folder = ctx.folder(step)
-    started = now_iso()
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, None)
+    folder, started = open_manifest(ctx, step)
     label, center = design_center(ctx, step)
     names = list(center)
     responses = _responses(ctx, step.responses)
@@ -164,7 +161,7 @@ def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
             "failed": int((~res.ok).sum()), "en50119": risk}
     out = UncertaintyOutcome(folder=folder, samples=samples, table=table, info=info)
     write_uncertainty(out, folder)
-    write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
+    close_manifest(ctx, step, started)
     return out
 
 

@@ -63,3 +63,16 @@ def test_same_seed_same_result_serial_or_parallel():
     assert serial.nfev == parallel.nfev
     other = minimise(obj, bounds, DESettings(popsize=8, maxiter=15, tol=0, seed=100), workers=1)
     assert not np.array_equal(serial.history[0][2], other.history[0][2])
+
+
+def test_the_strategies_preflight_allows_are_scipys():
+    """preflight.DE_STRATEGIES lists what scipy's differential_evolution takes: each runs, and a
+    name outside the list is refused by scipy too."""
+    from scipy.optimize import differential_evolution
+
+    from pantocli.study.preflight import DE_STRATEGIES
+
+    for strategy in DE_STRATEGIES:
+        differential_evolution(rosenbrock, [(-1, 1)] * 2, strategy=strategy, maxiter=1, popsize=5, polish=False)
+    with pytest.raises(ValueError):
+        differential_evolution(rosenbrock, [(-1, 1)] * 2, strategy="rand9bin", maxiter=1, polish=False)
