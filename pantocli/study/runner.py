@@ -1,6 +1,7 @@
-"""The one runner for every study step: independent, picklable runs executed through joblib.
+"""The one runner for every study step: independent, picklable runs executed through joblib
+(local worker processes) or a Dask cluster.
 
-This is the only module that imports joblib. Each run carries its resolved base config (a JSON
+This is the only module that imports joblib or dask. Each run carries its resolved base config (a JSON
 mapping), its overrides and the speeds it needs. Runs are handed to the workers in batches
 (:func:`plan_batches`): a worker validates each run, builds the models (keeping the catenaries and
 factorisations it has built, :class:`pantocli.simulation.ModelCache`), puts the design points that
@@ -18,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import logging
 import math
 import os
 import sys
@@ -181,6 +183,12 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
     return rows
 
 
+def _failed_row(spec: RunSpec, message: str) -> dict[str, Any]:
+    """The row of a run that never came back from its worker."""
+    return {"run_id": spec.run_id, "input_hash": spec.input_hash, **spec.meta, **spec.overrides,
+            "status": "failed", "message": message, "wall_time_s": 0.0}
+
+
 def execute(spec: RunSpec) -> dict[str, Any]:
     """Run one spec on its own (no batching); never raises."""
     return execute_many([spec], max_batch=1)[0]
@@ -268,11 +276,13 @@ class Runner:
     Parameters
     ----------
     jobs : worker processes (default: all cores).
-    backend : "loky" (local processes) or "dask" (joblib's dask backend, needs ``scheduler``).
+    backend : "loky" (local processes) or "dask" (a Dask cluster, needs ``scheduler``).
     scheduler : address of a Dask scheduler, e.g. tcp://host:8786.
     quiet : no progress bar (it is also off when stderr is not a terminal).
     batch : runs per batch of the fast solver (None: chosen from the run count and the jobs;
         1: one run at a time).
+    scheduler_timeout_s : with dask, how long the scheduler may be out of reach (at connection
+        and during the study) before the study ends with an error.
     log : where a line per tenth of the runs goes when stderr is not a terminal (CI logs: the
         progress bar is off there).
     """
@@ -283,31 +293,85 @@ class Runner:
     quiet: bool = False
     batch: int | None = None
     log: Callable[[str], None] | None = None
+    scheduler_timeout_s: float = 30.0
 
     @property
     def n_jobs(self) -> int:
         return self.jobs or os.cpu_count() or 1
 
-    def _context(self):
+    def _local_batches(self, batches: list[list[RunSpec]]) -> Iterable[list[dict[str, Any]]]:
+        """Batches on local worker processes (loky); each worker exits when the study is gone."""
         import joblib
+        from joblib import Parallel, delayed
 
-        if self.backend == "dask":
-            try:
-                from dask.distributed import Client
-            except ImportError:
-                raise ConfigError("--backend dask needs the optional extra: pip install 'pantocli[dask]'") from None
-            if not self.scheduler:
-                raise ConfigError("--backend dask needs --scheduler tcp://HOST:PORT")
-            client = Client(self.scheduler)
-            return client, joblib.parallel_config(backend="dask")
-        if self.backend != "loky":
-            raise ConfigError(f"--backend: '{self.backend}' is not known (allowed: loky, dask)")
-        return None, joblib.parallel_config(backend="loky", inner_max_num_threads=1)
+        with joblib.parallel_config(backend="loky", inner_max_num_threads=1):
+            if self.n_jobs == 1:
+                yield from (execute_many(b, self.batch) for b in batches)
+                return
+            yield from Parallel(n_jobs=self.n_jobs, return_as="generator_unordered")(
+                delayed(execute_many)(b, self.batch, os.getpid()) for b in batches)
+
+    def _dask_batches(self, batches: list[list[RunSpec]]) -> Iterable[list[dict[str, Any]]]:
+        """Batches on a Dask cluster: one task per batch, submitted through a client of the scheduler.
+
+        The workers are other machines' processes (a nanny's children), so there is no parent
+        watch here. A worker that dies running a batch has the batch moved to another worker by
+        the scheduler; a batch that has killed ``distributed.scheduler.allowed-failures + 1``
+        workers (3 + 1 by default) comes back as failed rows naming the reason, and the study goes
+        on. A scheduler that stays out of reach for ``scheduler_timeout_s`` ends the study with a
+        :class:`PantoError`.
+        """
+        from dask.distributed import Client, wait
+        from distributed.client import FutureCancelledError, FuturesCancelledError
+        from distributed.scheduler import KilledWorker
+
+        if not self.scheduler:
+            raise ConfigError("--backend dask needs --scheduler tcp://HOST:PORT")
+        # the client logs a lost connection with a traceback of its own; the study says it in one line
+        for name in ["distributed", *(n for n in logging.root.manager.loggerDict if n.startswith("distributed."))]:
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        lost = PantoError(f"--scheduler {self.scheduler}: lost the Dask scheduler (out of reach for more than "
+                          f"{self.scheduler_timeout_s:g} s); the runs recorded so far are kept (--resume goes on "
+                          "from them)")
+        try:
+            client = Client(self.scheduler, timeout=f"{self.scheduler_timeout_s}s", set_as_default=False)
+        except OSError as exc:
+            raise PantoError(f"--scheduler {self.scheduler}: cannot connect to the Dask scheduler ({exc})") from None
+        try:
+            futures = {client.submit(execute_many, b, self.batch, None, pure=False): b for b in batches}
+            pending = set(futures)
+            lost_since: float | None = None
+            while pending:
+                try:
+                    with client.as_current():
+                        done, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+                except TimeoutError:    # nothing finished within the second: check the scheduler
+                    done = set()
+                except (FuturesCancelledError, FutureCancelledError):   # the client gave up reconnecting
+                    raise lost from None
+                for fut in done:
+                    try:
+                        rows = fut.result()
+                    except KilledWorker as exc:
+                        rows = [_failed_row(s, f"the Dask workers running this run died repeatedly ({exc})")
+                                for s in futures[fut]]
+                    except (FutureCancelledError, FuturesCancelledError):
+                        raise lost from None
+                    except Exception as exc:   # a task that raised on the worker (execute_many never does)
+                        rows = [_failed_row(s, _failure_message(exc)) for s in futures[fut]]
+                    yield rows
+                if client.status == "running":
+                    lost_since = None
+                    continue
+                lost_since = lost_since or time.monotonic()
+                if time.monotonic() - lost_since > self.scheduler_timeout_s:
+                    raise lost
+        finally:
+            client.close(timeout=2)
 
     def run(self, specs: list[RunSpec], on_result: Callable[[list[dict[str, Any]]], None] | None = None,
             label: str = "runs") -> list[dict[str, Any]]:
         """Run every spec; rows come back in the order of ``specs``."""
-        from joblib import Parallel, delayed
         from tqdm import tqdm
 
         rows: dict[str, dict[str, Any]] = {}
@@ -319,47 +383,30 @@ class Runner:
         say = self.log if (self.log and not self.quiet and not tty) else None
         t0 = time.perf_counter()
         every = max(1, len(specs) // 10)
-        client, ctx = self._context()
         batches = plan_batches(specs, self.n_jobs, self.batch)
         if say:
-            say(f"{label}: {len(specs)} run(s) in {len(batches)} batch(es) on {self.n_jobs} worker(s)")
+            where = f"the Dask cluster at {self.scheduler}" if self.backend == "dask" else f"{self.n_jobs} worker(s)"
+            say(f"{label}: {len(specs)} run(s) in {len(batches)} batch(es) on {where}")
+        if self.backend not in ("loky", "dask"):
+            raise ConfigError(f"--backend: '{self.backend}' is not known (allowed: loky, dask)")
+        source = self._dask_batches(batches) if self.backend == "dask" else self._local_batches(batches)
         try:
-            with ctx:
-                if self.n_jobs == 1 and self.backend == "loky":
-                    it: Iterable[list[dict[str, Any]]] = (execute_many(b, self.batch) for b in batches)
-                else:
-                    it = Parallel(n_jobs=self.n_jobs, return_as="generator_unordered")(
-                        delayed(execute_many)(b, self.batch, os.getpid()) for b in batches)
-                shown = 0
-                for done in it:
-                    for row in done:
-                        rows[row["run_id"]] = row
-                        failures += row["status"] != "ok"
-                    if on_result:
-                        on_result(done)
-                    bar.update(len(done))
-                    bar.set_postfix(failed=failures)
-                    if say and (len(rows) - shown >= every or len(rows) == len(specs)):
-                        shown = len(rows)
-                        say(f"{label}: {len(rows)}/{len(specs)} runs done, {failures} failed, "
-                            f"{time.perf_counter() - t0:.0f} s")
+            shown = 0
+            for done in source:
+                for row in done:
+                    rows[row["run_id"]] = row
+                    failures += row["status"] != "ok"
+                if on_result:
+                    on_result(done)
+                bar.update(len(done))
+                bar.set_postfix(failed=failures)
+                if say and (len(rows) - shown >= every or len(rows) == len(specs)):
+                    shown = len(rows)
+                    say(f"{label}: {len(rows)}/{len(specs)} runs done, {failures} failed, "
+                        f"{time.perf_counter() - t0:.0f} s")
         finally:
             bar.close()
-            if client is not None:
-                client.close()
+            close = getattr(source, "close", None)
+            if close is not None:
+                close()
         return [rows[s.run_id] for s in specs]
-
-    def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> list[Any]:
-        """A map-like callable (for scipy's ``workers=``): ``fn`` over ``items`` in parallel, in order."""
-        from joblib import Parallel, delayed
-
-        items = list(items)
-        client, ctx = self._context()
-        try:
-            with ctx:
-                if self.n_jobs == 1 and self.backend == "loky":
-                    return [fn(x) for x in items]
-                return list(Parallel(n_jobs=self.n_jobs)(delayed(fn)(x) for x in items))
-        finally:
-            if client is not None:
-                client.close()
