@@ -517,9 +517,9 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
     """Full quadratic response surface of RUNS_CSV (design.json must sit beside it) with ANOVA."""
     import pandas as pd
 
+    from pantocli.config.tables import read_csv, read_json_file
     from pantocli.errors import ConfigError
     from pantocli.io.folders import check_target
-    from pantocli.io.tables import read_csv, read_json_file
     from pantocli.study.steps import fit_runs
 
     path = Path(runs_csv)
@@ -777,10 +777,10 @@ def receptance_cmd(config, fmax, points, measured, fit, bounds, seed, out_dir):
     import yaml as _yaml
 
     from pantocli.config.loader import load_config, load_piece, read_yaml
+    from pantocli.config.tables import read_csv
     from pantocli.errors import ConfigError
     from pantocli.io.figures import save_figure
     from pantocli.io.folders import check_target, result_folder
-    from pantocli.io.tables import read_csv
     from pantocli.io.writers import atomic_write, write_csv, write_json
     from pantocli.model.receptance import fit_receptance, receptance, resonances_Hz
     from pantocli.plot.figures import receptance_figure

@@ -28,10 +28,16 @@ SOLVERS = ("fast", "reference")
 def stagger_m(config: SimulationConfig, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
     """Lateral position of the contact point on the pan head [m]: the zig-zag of the contact wire,
     +stagger at even supports, -stagger at odd ones, straight between (geometry only)."""
-    span = config.catenary.span_length_m
-    s = config.catenary.stagger_m
-    k = np.floor(np.asarray(x_m) / span)
-    xi = np.asarray(x_m) / span - k
+    cat = config.catenary
+    s = cat.stagger_m
+    if cat.spans is None:
+        span = cat.span_length_m
+        k = np.floor(np.asarray(x_m) / span)
+        xi = np.asarray(x_m) / span - k
+    else:
+        sup = np.array(cat.support_positions_m)
+        k = np.clip(np.searchsorted(sup, np.asarray(x_m), side="right") - 1, 0, len(sup) - 2)
+        xi = (np.asarray(x_m) - sup[k]) / np.diff(sup)[k]
     sign = np.where(np.mod(k, 2) == 0, 1.0, -1.0)
     return sign * s * (1 - 2 * xi)
 
@@ -144,7 +150,9 @@ def batch_key(config: SimulationConfig, speed_km_h: float) -> tuple:
     """Design points with equal keys share a mesh, speed, time step, integrator, train and run
     positions, and can go through the solver as lanes of one batch."""
     cat, run = config.catenary, config.run
-    return (cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m), run.element_length_m, float(speed_km_h),
+    mesh = ((cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m)) if cat.is_uniform
+            else tuple(cat.key_points_m()))
+    return (mesh, run.element_length_m, float(speed_km_h),
             run.time_step_s, run.integrator, run.hht_alpha if run.integrator == "hht" else 0.0,
             run.start_position_m, run.end_position_m, tuple(config.train.pantograph_offsets_m),
             len(config.pantograph.masses_kg))

@@ -105,12 +105,142 @@ class SteadyArmConfig(_Frozen):
     )
 
 
+class SpanConfig(_Frozen):
+    """One span of a line given span by span: its length and, where it differs from the
+    catenary's, its droppers, system height, pre-sag and the contact wire's design height at the
+    span's first support."""
+
+    length_m: _within(0, 500.0) = Field(description="Span length [m].")
+    dropper_positions_m: list[PositiveFloat] | None = Field(
+        default=None, min_length=1, max_length=100,
+        description="Dropper positions from the span's first support [m], increasing; default: the catenary's.")
+    encumbrance_m: _within(0, 20.0) | None = Field(
+        default=None, description="System height at the span's first support [m]; default: the catenary's.")
+    presag_m: _within(0, 10.0, strict_lo=False) | None = Field(
+        default=None, description="Pre-sag at mid-span [m]; default: the catenary's.")
+    support_height_m: _within(None, 5.0) = Field(
+        default=0.0, description="Design height of the contact wire at the span's first support, relative to the "
+        "anchors' level [m] (+ up; a height change under a bridge, say); 0 for the first span (its first support "
+        "is the anchor).")
+
+
+class PointMassConfig(_Frozen):
+    """A concentrated mass on the contact wire (a section insulator, a clamp, a feeder connection)."""
+
+    position_m: _within(0, 1e6) = Field(description="Position along the line [m], inside the line.")
+    mass_kg: _within(0, 1e3) = Field(description="Mass [kg], lumped on the contact wire's node there.")
+    length_m: _within(0, 50.0, strict_lo=False) = Field(
+        default=0.0, description="Length of the part [m] (a section insulator's runners); with "
+        "bending_stiffness_Nm2, the contact wire's bending stiffness over it is replaced by the part's.")
+    bending_stiffness_Nm2: _within(0, 1e7) | None = Field(
+        default=None, description="Bending stiffness of the part over its length [N m^2] (needs length_m > 0).")
+    label: Label | None = Field(default=None, description="What it is (outputs name it).")
+
+    @model_validator(mode="after")
+    def _stiff_needs_length(self) -> PointMassConfig:
+        if self.bending_stiffness_Nm2 is not None and self.length_m <= 0:
+            raise ValueError(f"length_m: a bending stiffness of its own needs the part's length (given "
+                             f"{self.length_m:g} m); allowed > 0")
+        return self
+
+
+class WornSectionConfig(_Frozen):
+    """A stretch of worn contact wire: a remaining cross-section fraction, from which the local line
+    density (proportional to the area) and bending stiffness follow."""
+
+    from_m: _within(0, 1e6, strict_lo=False) = Field(description="Start of the worn stretch along the line [m].")
+    to_m: _within(0, 1e6) = Field(description="End of the worn stretch [m].")
+    remaining_area_fraction: _within(0, 1.0) = Field(
+        description="Remaining cross-section over the original (0 < f <= 1). The line density scales with f; "
+        "the bending stiffness with f^2 (a round section of the remaining area: I = A^2 / (4 pi)).")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> WornSectionConfig:
+        if self.to_m <= self.from_m:
+            raise ValueError(f"to_m: the worn stretch must end after it starts (from_m = {self.from_m:g} m, "
+                             f"to_m = {self.to_m:g} m)")
+        return self
+
+
+class ProfileConfig(_Frozen):
+    """A measured height deviation of the contact wire along the line (a measuring car's record)."""
+
+    source: Label = Field(description="Where the profile came from (the CSV file named by profile_csv).")
+    position_m: list[float] = Field(min_length=2, max_length=2_000_000, description="Positions [m], increasing.")
+    deviation_mm: list[_within(None, 1000.0)] = Field(description="Height deviation at each position [mm], + up.")
+
+    @model_validator(mode="after")
+    def _increasing(self) -> ProfileConfig:
+        x = self.position_m
+        if len(self.deviation_mm) != len(x):
+            raise ValueError(f"deviation_mm: one value per position ({len(x)}), given {len(self.deviation_mm)}")
+        bad = next((i for i, (a, b) in enumerate(itertools.pairwise(x)) if b <= a), None)
+        if bad is not None:
+            raise ValueError(f"position_m: the profile's positions must increase strictly ({self.source}: "
+                             f"{x[bad]:g} m is followed by {x[bad + 1]:g} m at data row {bad + 2})")
+        return self
+
+
+class RandomIrregularityConfig(_Frozen):
+    """A random height irregularity of the contact wire: a flat spectrum in wavenumber over a band
+    of wavelengths, scaled to an rms amplitude, drawn from a seed."""
+
+    rms_mm: _within(0, 100.0, strict_lo=False) = Field(description="Root mean square of the deviation [mm].")
+    wavelength_min_m: _within(0, 1e4) = Field(description="Shortest wavelength of the band [m].")
+    wavelength_max_m: _within(0, 1e4) = Field(description="Longest wavelength of the band [m].")
+    seed: Annotated[int, Field(ge=0, le=2**63 - 1, strict=True)] = Field(description="Seed of the draw (an integer).")
+
+    @model_validator(mode="after")
+    def _band(self) -> RandomIrregularityConfig:
+        if self.wavelength_max_m <= self.wavelength_min_m:
+            raise ValueError(f"wavelength_max_m: the band must be [min, max] with max > min (given "
+                             f"{self.wavelength_min_m:g} - {self.wavelength_max_m:g} m)")
+        return self
+
+
+class DropperErrorConfig(_Frozen):
+    """Dropper-length errors: installed length minus design length, + longer (the wire hangs lower)."""
+
+    errors_mm: list[_within(None, 1000.0)] | None = Field(
+        default=None, description="One error per dropper of the line, in line order [mm].")
+    sd_mm: _within(0, 1000.0, strict_lo=False) | None = Field(
+        default=None, description="Standard deviation of normally distributed errors [mm] (with seed).")
+    seed: Annotated[int, Field(ge=0, le=2**63 - 1, strict=True)] | None = Field(
+        default=None, description="Seed of the draw with sd_mm (an integer).")
+
+    @model_validator(mode="after")
+    def _one_form(self) -> DropperErrorConfig:
+        if (self.errors_mm is None) == (self.sd_mm is None):
+            raise ValueError("give errors_mm (one per dropper), or sd_mm with a seed, not both")
+        if self.sd_mm is not None and self.seed is None:
+            raise ValueError("seed: sd_mm needs a seed (an integer) so the draw can be repeated")
+        return self
+
+
+class IrregularityConfig(_Frozen):
+    """How the built line departs from its design: a measured height profile, a random height
+    irregularity and dropper-length errors (see the README, "Real lines", for how each enters)."""
+
+    profile: ProfileConfig | None = Field(default=None, description="A measured height deviation (from "
+                                          "profile_csv: columns position_m, deviation_mm).")
+    random: RandomIrregularityConfig | None = Field(default=None, description="A random height irregularity.")
+    droppers: DropperErrorConfig | None = Field(default=None, description="Dropper-length errors.")
+
+
 class CatenaryConfig(_Frozen):
-    """A simple catenary: contact and messenger wire, droppers, supports, steady arms."""
+    """A simple catenary: contact and messenger wire, droppers, supports, steady arms.
+
+    The line is either uniform (``n_spans`` spans of ``span_length_m``) or given span by span
+    (``spans``: each its length and, optionally, its own droppers, system height, pre-sag and
+    support height)."""
 
     name: Label = Field(description="Label used in outputs.")
-    n_spans: Annotated[int, Field(ge=1, le=500)] = Field(description="Number of spans (at most 500).")
-    span_length_m: _within(0, 500.0) = Field(description="Span length [m].")
+    n_spans: Annotated[int, Field(ge=1, le=500)] | None = Field(
+        default=None, description="Number of spans of a uniform line (at most 500); with spans: their count.")
+    span_length_m: _within(0, 500.0) | None = Field(default=None, description="Span length of a uniform line [m].")
+    spans: list[SpanConfig] | None = Field(default=None, min_length=1, max_length=500,
+                                           description="The spans as built, in line order (instead of n_spans and "
+                                           "span_length_m).")
     encumbrance_m: _within(0, 20.0) = Field(description="System height at the supports [m].")
     contact_wire: WireConfig
     messenger_wire: WireConfig
@@ -133,23 +263,121 @@ class CatenaryConfig(_Frozen):
                                                         "mid-span [m] (parabolic profile through the droppers).")
     stagger_m: _within(0, 2.0, strict_lo=False) = Field(default=0.0, description="Lateral stagger at supports, "
                                                         "alternating +/- [m].")
+    point_masses: list[PointMassConfig] = Field(default_factory=list, max_length=10_000,
+                                                description="Concentrated masses on the contact wire.")
+    worn_sections: list[WornSectionConfig] = Field(default_factory=list, max_length=10_000,
+                                                   description="Stretches of worn contact wire.")
+    irregularity: IrregularityConfig | None = Field(default=None, description="Departures of the built line from "
+                                                    "its design (height profile, random irregularity, dropper errors).")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _span_count(cls, data):
+        # with a span list, n_spans is its count (given or not): the uniform form's field keeps its meaning
+        if isinstance(data, dict) and isinstance(data.get("spans"), list) and data.get("n_spans") is None:
+            data = {**data, "n_spans": len(data["spans"])}
+        return data
 
     @model_validator(mode="after")
     def _droppers_inside(self) -> CatenaryConfig:
-        pos = self.dropper_positions_m
-        if any(b <= a for a, b in itertools.pairwise(pos)):
-            raise ValueError(f"dropper_positions_m must increase strictly (given {pos})")
-        if pos[-1] >= self.span_length_m:
-            raise ValueError(
-                f"dropper_positions_m: last dropper ({pos[-1]} m) must lie inside the span "
-                f"(span_length_m = {self.span_length_m} m)"
-            )
+        problems: list[str] = []
+        if self.spans is None:
+            if self.n_spans is None or self.span_length_m is None:
+                raise ValueError("give n_spans and span_length_m (a uniform line), or spans (the line span by span)")
+        else:
+            if self.span_length_m is not None:
+                problems.append("span_length_m: give either spans or span_length_m, not both (each span has its "
+                                "length_m)")
+            if self.n_spans != len(self.spans):
+                problems.append(f"n_spans: {self.n_spans} does not match the {len(self.spans)} spans given; leave it "
+                                "out with spans")
+            if self.spans[0].support_height_m != 0.0:
+                problems.append(f"spans[0].support_height_m: the first span starts at the anchor, whose height is "
+                                f"the reference (0); given {self.spans[0].support_height_m:g} m")
+        for k, (length, pos, _, _, _) in enumerate(self.span_table()):
+            where = f"spans[{k}].dropper_positions_m" if self.spans is not None else "dropper_positions_m"
+            if any(b <= a for a, b in itertools.pairwise(pos)):
+                problems.append(f"{where}: dropper positions must increase strictly (given {pos})")
+            elif pos[-1] >= length:
+                problems.append(f"{where}: the last dropper ({pos[-1]:g} m) must lie inside the span (length "
+                                f"{length:g} m)")
+            if self.spans is None:
+                break
+        L = self.length_m
+        for i, pm in enumerate(self.point_masses):
+            if not (0 < pm.position_m - pm.length_m / 2 and pm.position_m + pm.length_m / 2 < L):
+                problems.append(f"point_masses[{i}].position_m: {pm.position_m:g} m (length {pm.length_m:g} m) must "
+                                f"lie inside the line, between its anchors (0 - {L:g} m)")
+        for i, ws in enumerate(self.worn_sections):
+            if ws.to_m > L:
+                problems.append(f"worn_sections[{i}].to_m: {ws.to_m:g} m lies beyond the end of the line ({L:g} m)")
+        ir = self.irregularity
+        if ir is not None and ir.profile is not None:
+            x = ir.profile.position_m
+            if x[0] > 0.0 or x[-1] < L:
+                problems.append(f"irregularity.profile: {ir.profile.source} covers {x[0]:g} - {x[-1]:g} m; it must "
+                                f"cover the whole line, 0 - {L:g} m")
+        if ir is not None and ir.droppers is not None and ir.droppers.errors_mm is not None:
+            nd = sum(len(row[1]) for row in self.span_table())
+            if len(ir.droppers.errors_mm) != nd:
+                problems.append(f"irregularity.droppers.errors_mm: one error per dropper of the line ({nd}), given "
+                                f"{len(ir.droppers.errors_mm)}")
+        if problems:
+            raise ValueError("\n".join(problems))
         return self
+
+    def span_table(self) -> list[tuple[float, list[float], float, float, float]]:
+        """Per span: (length [m], dropper positions from its first support [m], encumbrance at its first
+        support [m], pre-sag [m], contact-wire height at its first support [m])."""
+        if self.spans is None:
+            assert self.n_spans is not None and self.span_length_m is not None
+            return [(self.span_length_m, list(self.dropper_positions_m), self.encumbrance_m, self.presag_m, 0.0)
+                    ] * self.n_spans
+        return [(s.length_m, list(s.dropper_positions_m or self.dropper_positions_m),
+                 self.encumbrance_m if s.encumbrance_m is None else s.encumbrance_m,
+                 self.presag_m if s.presag_m is None else s.presag_m, s.support_height_m) for s in self.spans]
+
+    @property
+    def support_positions_m(self) -> tuple[float, ...]:
+        """Positions of the supports along the line, anchors included, shape (n_spans + 1,) [m]. A
+        uniform line's are k * span_length_m exactly."""
+        if self.spans is None:
+            assert self.n_spans is not None and self.span_length_m is not None
+            return tuple(k * self.span_length_m for k in range(self.n_spans + 1))
+        return tuple(itertools.accumulate((s.length_m for s in self.spans), initial=0.0))
 
     @property
     def length_m(self) -> float:
         """Total line length [m]."""
-        return self.n_spans * self.span_length_m
+        if self.spans is None:
+            assert self.n_spans is not None and self.span_length_m is not None
+            return self.n_spans * self.span_length_m
+        return self.support_positions_m[-1]
+
+    def key_points_m(self, local: bool = True) -> list[float]:
+        """Every position the mesh makes a node at, increasing [m]: supports and droppers, and with
+        ``local`` the point masses (and their parts' ends) and the ends of worn stretches. Points
+        closer than 1 mm to another merge into the first."""
+        pts: list[float] = []
+        for x0, (_, pos, _, _, _) in zip(self.support_positions_m, self.span_table(), strict=False):
+            pts += [x0, *(x0 + d for d in pos)]
+        pts.append(self.length_m)
+        if local:
+            for pm in self.point_masses:
+                pts += [pm.position_m] + ([pm.position_m - pm.length_m / 2, pm.position_m + pm.length_m / 2]
+                                          if pm.length_m > 0 else [])
+            for ws in self.worn_sections:
+                pts += [ws.from_m, ws.to_m]
+        out: list[float] = []
+        for x in sorted(pts):
+            if not out or x - out[-1] > 1e-3:
+                out.append(x)
+        return out
+
+    @property
+    def is_uniform(self) -> bool:
+        """True for the uniform form with nothing local (no point masses, worn wire or irregularity)."""
+        return self.spans is None and not self.point_masses and not self.worn_sections and self.irregularity is None
 
 
 class AerodynamicConfig(_Frozen):
@@ -265,7 +493,8 @@ class SimulationConfig(_Frozen):
             raise ValueError(f"run.window_spans: [{first}, {last}] is outside the line: allowed 1 <= first <= last "
                              f"<= catenary.n_spans ({cat.n_spans})")
         end = cat.length_m if run.end_position_m is None else run.end_position_m
-        win_a, win_b = (first - 1) * cat.span_length_m, last * cat.span_length_m
+        sup = cat.support_positions_m
+        win_a, win_b = sup[first - 1], sup[last]
         if run.start_position_m > win_a:
             problems.append(f"run.start_position_m: {run.start_position_m:g} m lies after the window's start "
                             f"({win_a:g} m); start earlier or move run.window_spans")
@@ -305,7 +534,7 @@ class SimulationConfig(_Frozen):
                             f"({run.time_step_s:g} s): a period at the cutoff needs 20 steps, so at most "
                             f"{1.0 / (20.0 * run.time_step_s):.3g} Hz (or a time step of at most {dt_filter:.3g} s)")
         # the size of the problem: unknowns and steps (a slipped exponent is hours or a MemoryError)
-        nodes = cat.n_spans * sum(max(1, math.ceil(g / run.element_length_m - 1e-9)) for g in gaps) + 1
+        nodes = sum(max(1, math.ceil(g / run.element_length_m - 1e-9)) for g in _all_gaps_m(cat)) + 1
         if 4 * nodes > MAX_UNKNOWNS:
             problems.append(f"run.element_length_m: {run.element_length_m:g} m on {cat.n_spans} spans makes "
                             f"{4 * nodes:,} unknowns; allowed at most {MAX_UNKNOWNS:,} (fewer catenary.n_spans or a "
@@ -332,15 +561,22 @@ MAX_UNKNOWNS = 2_000_000   # 500 km of line at h = 1 m: the largest model these 
 MAX_STEPS = 5_000_000      # 80 minutes of simulated time at dt = 1 ms
 
 
+def _all_gaps_m(cat: CatenaryConfig) -> list[float]:
+    """Lengths of the gaps between the points the mesh must honour, over the whole line [m]."""
+    return [b - a for a, b in itertools.pairwise(cat.key_points_m())]
+
+
 def _gaps_m(cat: CatenaryConfig) -> list[float]:
-    """Lengths of the gaps between supports and droppers in a span [m]."""
-    pts = [0.0, *cat.dropper_positions_m, cat.span_length_m]
-    return [b - a for a, b in itertools.pairwise(pts)]
+    """Lengths of the gaps between supports and droppers (of a span, or over a line given span by span) [m]."""
+    if cat.spans is None:
+        assert cat.span_length_m is not None
+        pts = [0.0, *cat.dropper_positions_m, cat.span_length_m]
+        return [b - a for a, b in itertools.pairwise(pts)]
+    return [b - a for a, b in itertools.pairwise(cat.key_points_m(local=False))]
 
 
 def _min_element_m(cat: CatenaryConfig, element_length_m: float) -> float:
-    """Shortest element the mesher makes (each gap between supports and droppers is split into
+    """Shortest element the mesher makes (each gap between the mesh's key points is split into
     equal elements no longer than ``element_length_m``) [m]."""
-    pts = [0.0, *cat.dropper_positions_m, cat.span_length_m]
-    gaps = [b - a for a, b in itertools.pairwise(pts)]
+    gaps = _gaps_m(cat) if cat.is_uniform else _all_gaps_m(cat)
     return min(g / max(1, math.ceil(g / element_length_m - 1e-9)) for g in gaps)

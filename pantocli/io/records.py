@@ -9,8 +9,8 @@ import io
 
 import numpy as np
 
+from pantocli.config.tables import read_csv, read_csv_text
 from pantocli.errors import ConfigError
-from pantocli.io.tables import read_csv, read_csv_text
 from pantocli.post.compare import MAX_GAP_S, UNEVEN, Record, runs_of
 
 

@@ -10,13 +10,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 
-def stiffness(h_m: NDArray[np.float64], EI_Nm2: float, tension_N: float) -> NDArray[np.float64]:
+def _per_element(value: float | NDArray[np.float64], extra_axes: int) -> float | NDArray[np.float64]:
+    """A property given per element (shape (n_el,)) broadcast against (n_el, ...); a scalar as is."""
+    a = np.asarray(value, dtype=float)
+    return value if a.ndim == 0 else a.reshape(a.shape + (1,) * extra_axes)
+
+
+def stiffness(h_m: NDArray[np.float64], EI_Nm2: float | NDArray[np.float64], tension_N: float) -> NDArray[np.float64]:
     """Element stiffness, bending plus geometric (tension) part.
 
     Parameters
     ----------
     h_m : ndarray, shape (n_el,)  Element lengths [m].
-    EI_Nm2 : Bending stiffness [N m^2].
+    EI_Nm2 : Bending stiffness [N m^2], one value or one per element.
     tension_N : Axial tension [N].
 
     Returns
@@ -30,7 +36,7 @@ def stiffness(h_m: NDArray[np.float64], EI_Nm2: float, tension_N: float) -> NDAr
         np.concatenate([6 * h, 4 * h**2, -6 * h, 2 * h**2], axis=2),
         np.concatenate([-12 * one, -6 * h, 12 * one, -6 * h], axis=2),
         np.concatenate([6 * h, 2 * h**2, -6 * h, 4 * h**2], axis=2),
-    ], axis=1) * (EI_Nm2 / h**3)
+    ], axis=1) * (_per_element(EI_Nm2, 2) / h**3)
     geo = np.concatenate([
         np.concatenate([36 * one, 3 * h, -36 * one, 3 * h], axis=2),
         np.concatenate([3 * h, 4 * h**2, -3 * h, -(h**2)], axis=2),
@@ -40,8 +46,9 @@ def stiffness(h_m: NDArray[np.float64], EI_Nm2: float, tension_N: float) -> NDAr
     return bend + geo
 
 
-def consistent_mass(h_m: NDArray[np.float64], line_density_kg_m: float) -> NDArray[np.float64]:
-    """Consistent element mass matrix, shape (n_el, 4, 4) [kg, kg m, kg m^2]."""
+def consistent_mass(h_m: NDArray[np.float64], line_density_kg_m: float | NDArray[np.float64]) -> NDArray[np.float64]:
+    """Consistent element mass matrix, shape (n_el, 4, 4) [kg, kg m, kg m^2]; the line density one
+    value or one per element."""
     h = np.asarray(h_m, dtype=float)[:, None, None]
     one = np.ones_like(h)
     m = np.concatenate([
@@ -50,10 +57,11 @@ def consistent_mass(h_m: NDArray[np.float64], line_density_kg_m: float) -> NDArr
         np.concatenate([54 * one, 13 * h, 156 * one, -22 * h], axis=2),
         np.concatenate([-13 * h, -3 * h**2, -22 * h, 4 * h**2], axis=2),
     ], axis=1)
-    return m * (line_density_kg_m * h / 420.0)
+    return m * (_per_element(line_density_kg_m, 2) * h / 420.0)
 
 
-def gravity_load(h_m: NDArray[np.float64], line_density_kg_m: float, g_m_s2: float) -> NDArray[np.float64]:
+def gravity_load(h_m: NDArray[np.float64], line_density_kg_m: float | NDArray[np.float64],
+                 g_m_s2: float) -> NDArray[np.float64]:
     """Consistent element load of the wire's weight (downward negative), shape (n_el, 4) [N, N m]."""
     h = np.asarray(h_m, dtype=float)
     w = -line_density_kg_m * g_m_s2 * h

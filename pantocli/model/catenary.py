@@ -18,8 +18,6 @@ The assembled catenary is then in static equilibrium at the target profile to ro
 
 from __future__ import annotations
 
-import itertools
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,42 +28,19 @@ from numpy.typing import NDArray
 from pantocli.config.schema import CatenaryConfig, RunSettings
 from pantocli.errors import ModelError
 from pantocli.model import beam
+from pantocli.model.line import (
+    Deviation,
+    Mesh,
+    build_mesh,
+    contact_wire_properties,
+    deviation,
+    messenger_reference_m,
+    point_mass_nodes,
+    target_profile,
+)
 
 DOF_PER_NODE = 4
 WC, TC, WM, TM = 0, 1, 2, 3
-
-
-@dataclass(frozen=True)
-class Mesh:
-    """Node positions shared by both wires, and where the droppers and supports sit."""
-
-    x_m: NDArray[np.float64]            # (n_nodes,) node positions [m]
-    dropper_nodes: NDArray[np.int64]    # (n_droppers,)
-    support_nodes: NDArray[np.int64]    # (n_spans + 1,) including the two anchors
-
-    @property
-    def n_nodes(self) -> int:
-        return len(self.x_m)
-
-    @property
-    def h_m(self) -> NDArray[np.float64]:
-        return np.diff(self.x_m)
-
-
-def build_mesh(cat: CatenaryConfig, element_length_m: float) -> Mesh:
-    """Split each gap between supports and droppers into equal elements of at most the target length."""
-    key = np.array([0.0, *cat.dropper_positions_m, cat.span_length_m])
-    pieces = []
-    for a, b in itertools.pairwise(key):
-        n = max(1, math.ceil((b - a) / element_length_m - 1e-9))
-        pieces.append(np.linspace(a, b, n + 1)[:-1])
-    span_local = np.concatenate(pieces)
-    n_per_span = len(span_local)
-    x = np.concatenate([s * cat.span_length_m + span_local for s in range(cat.n_spans)] + [[cat.length_m]])
-    key_idx = np.searchsorted(span_local, key[1:-1] - 1e-9)
-    dropper_nodes = np.concatenate([s * n_per_span + key_idx for s in range(cat.n_spans)])
-    support_nodes = np.arange(cat.n_spans + 1) * n_per_span
-    return Mesh(x_m=x, dropper_nodes=dropper_nodes.astype(np.int64), support_nodes=support_nodes.astype(np.int64))
 
 
 def _assemble_wire(mesh: Mesh, EI: float, T: float, mu: float, g: float, offset: int, n_dof: int):
@@ -106,6 +81,13 @@ class CatenaryModel:
     support_c: NDArray[np.int64]       # free index of the contact height at each support (-1: anchor)
     u_static: NDArray[np.float64]      # static state of the catenary alone (n,)
     target_contact_m: NDArray[np.float64]  # designed contact-wire height at every node [m]
+    deviation: Deviation | None = None     # the built line's departures from its design (None: as designed)
+
+    def gap_m(self, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Offset of the wire's running surface in the contact gap at x [m] (0 for a line as designed)."""
+        if self.deviation is None or not self.deviation.has_gap:
+            return np.zeros(np.shape(x_m))
+        return self.deviation.gap_m(x_m)
 
     @property
     def n(self) -> int:
@@ -116,12 +98,6 @@ class CatenaryModel:
         return self.gmap[DOF_PER_NODE * np.arange(self.mesh.n_nodes) + WC]
 
 
-def target_profile(cat: CatenaryConfig, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Designed contact-wire height [m]: a parabola through the supports with ``presag_m`` at mid-span."""
-    xi = np.mod(x_m, cat.span_length_m) / cat.span_length_m
-    return -cat.presag_m * 4 * xi * (1 - xi)
-
-
 def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     """Assemble the catenary and design its droppers for the target pre-sag profile."""
     g = run.gravity_m_s2
@@ -130,7 +106,11 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     n_dof = DOF_PER_NODE * nn
     cw, mw = cat.contact_wire, cat.messenger_wire
 
-    rc, cc, kc, mc, fc = _assemble_wire(mesh, cw.EI_Nm2, cw.tension_N, cw.line_density_kg_m, g, WC, n_dof)
+    if cat.point_masses or cat.worn_sections:
+        EI_c, mu_c = contact_wire_properties(cat, mesh.x_m)
+    else:
+        EI_c, mu_c = cw.EI_Nm2, cw.line_density_kg_m
+    rc, cc, kc, mc, fc = _assemble_wire(mesh, EI_c, cw.tension_N, mu_c, g, WC, n_dof)
     rm, cm, km, mm, fm = _assemble_wire(mesh, mw.EI_Nm2, mw.tension_N, mw.line_density_kg_m, g, WM, n_dof)
     inner = mesh.support_nodes[1:-1]
     ndrop = len(mesh.dropper_nodes)
@@ -148,18 +128,26 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     anchors = np.concatenate([DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WC,
                               DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WM])
     target = target_profile(cat, mesh.x_m)
+    hold_supports = sa.hold == "design_height"
+    dev = deviation(cat, mesh, np.concatenate([mesh.dropper_nodes] + ([inner] if hold_supports else [])))
+    held_target = target.copy()
+    if dev is not None:   # what the held points carry of the built line's deviation: into the design
+        held_nodes = np.searchsorted(mesh.x_m, dev.held_x_m)
+        held_target[held_nodes] += dev.held_m
+    msg_ref = messenger_reference_m(cat, mesh.x_m[mesh.dropper_nodes])
+    pm_nodes, pm_kg = point_mass_nodes(cat, mesh)
 
     contact_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WC, DOF_PER_NODE * np.arange(nn) + TC])
     mess_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WM, DOF_PER_NODE * np.arange(nn) + TM])
 
-    hold_supports = sa.hold == "design_height"
     # 1-3: design the droppers; iterate on the dropper masses (they depend on the lengths).
-    length = np.full(ndrop, cat.encumbrance_m)
+    length = msg_ref.copy()
     for _ in range(50):
         m_drop = cat.dropper_line_density_kg_m * length
         point_c = np.zeros(n_dof)
         np.add.at(point_c, dc_g, cat.contact_clamp_mass_kg + m_drop / 2)
         point_c[sc_g] += sa.mass_kg
+        np.add.at(point_c, DOF_PER_NODE * pm_nodes + WC, pm_kg)
         point_m = np.zeros(n_dof)
         np.add.at(point_m, dm_g, cat.messenger_clamp_mass_kg + m_drop / 2)
 
@@ -169,7 +157,7 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
         Kc1 = K_cw + (0 if hold_supports else K_sa)
         load_c = fc - g * point_c
         u = np.zeros(n_dof)
-        u[held] = target[held // DOF_PER_NODE]
+        u[held] = held_target[held // DOF_PER_NODE]
         free_c = np.setdiff1d(contact_dofs, held)
         Kff = Kc1[free_c][:, free_c].tocsc()
         u[free_c] = spla.spsolve(Kff, load_c[free_c] - Kc1[free_c][:, held] @ u[held])
@@ -186,7 +174,7 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
         um[free_m] = spla.spsolve(Km[free_m][:, free_m].tocsc(), load_m[free_m])
 
         # 3. dropper lengths
-        new_length = cat.encumbrance_m + um[dm_g] - u[dc_g]
+        new_length = msg_ref + um[dm_g] - u[dc_g]
         done = np.max(np.abs(new_length - length)) < 1e-12
         length = new_length
         if done:
@@ -205,6 +193,8 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     kd = cat.dropper_stiffness_N_m
     # extension e = e0 + (w_m - w_c); in the static state e = F / kd
     e0 = f_drop / kd - (um[dm_g] - u[dc_g])
+    if dev is not None:   # a dropper installed longer than designed is stretched less
+        e0 = e0 - dev.dropper_errors_m
 
     rows = np.concatenate([rc, rm])
     cols = np.concatenate([cc, cm])
@@ -236,5 +226,6 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     return CatenaryModel(
         mesh=mesh, free=free, gmap=gmap, M=M, K=K, K0=K0, C=C, f=f,
         dropper_m=gmap[dm_g], dropper_c=gmap[dc_g], dropper_e0_m=e0, dropper_k_N_m=kd,
-        dropper_force_N=f_drop, support_c=support_c, u_static=u_static, target_contact_m=target,
+        dropper_force_N=f_drop, support_c=support_c, u_static=u_static, target_contact_m=held_target,
+        deviation=dev,
     )

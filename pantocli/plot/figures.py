@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from pantocli.config.schema import CatenaryConfig
 from pantocli.post.statistics import EN50119_MAX_N
 
 SIM_SIZE_IN = (11.0, 8.0)
@@ -34,19 +35,18 @@ def simulation_figure(summary: dict[str, Any], speed: dict[str, Any], th: pd.Dat
     """Contact force against position (raw, filtered, window, Fm +/- 3 sigma, EN 50119 limit), head
     displacement and contact-wire uplift at the supports underneath."""
     cfg = summary["config"]
-    span = cfg["catenary"]["span_length_m"]
-    n_sp = cfg["catenary"]["n_spans"]
+    sup = CatenaryConfig.model_validate(cfg["catenary"]).support_positions_m
     w0, w1 = cfg["run"]["window_spans"]
     n_pan = len(speed["pantographs"])
     sfx = f"_p{p + 1}" if n_pan > 1 else ""
     st = speed["pantographs"][p]["statistics"]
     x = th[f"position_m{sfx}"].to_numpy()
-    on_line = (x >= 0) & (x <= span * n_sp)
+    on_line = (x >= 0) & (x <= sup[-1])
     fig, (a1, a2, a3) = _fig(SIM_SIZE_IN, 3, 1, sharex=True, gridspec_kw={"height_ratios": [2.2, 1, 1]})
     a1.plot(x[on_line], th[f"contact_force_N{sfx}"].to_numpy()[on_line], color="0.7", lw=0.6, label="contact force")
     a1.plot(x[on_line], th[f"contact_force_filtered_N{sfx}"].to_numpy()[on_line], color="C0", lw=1.2,
             label=f"filtered 0-{cfg['run']['filter_cutoff_Hz']:g} Hz")
-    a1.axvspan((w0 - 1) * span, w1 * span, color="C2", alpha=0.12, label=f"window (spans {w0}-{w1})")
+    a1.axvspan(sup[w0 - 1], sup[w1], color="C2", alpha=0.12, label=f"window (spans {w0}-{w1})")
     fm, sd = st["mean_contact_force_N"], st["std_contact_force_N"]
     a1.axhline(fm, color="C1", lw=1.2, label=f"Fm = {fm:.1f} N")
     for v in (fm + 3 * sd, fm - 3 * sd):
@@ -70,10 +70,10 @@ def simulation_figure(summary: dict[str, Any], speed: dict[str, Any], th: pd.Dat
     a3.set_ylabel("uplift at supports [mm]")
     a3.set_xlabel("position of the leading pantograph [m]" if n_pan > 1 else "pantograph position [m]")
     for ax in (a1, a2, a3):
-        for k in range(n_sp + 1):
-            ax.axvline(k * span, color="0.85", lw=0.6, ls=":", zorder=0)
+        for xs in sup:
+            ax.axvline(xs, color="0.85", lw=0.6, ls=":", zorder=0)
         ax.grid(alpha=0.2)
-    a1.set_xlim(0, span * n_sp)
+    a1.set_xlim(0, sup[-1])
     fig.tight_layout()
     return fig
 

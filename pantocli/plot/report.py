@@ -154,7 +154,10 @@ def _model_data(r: Report, cfg: dict[str, Any]) -> None:
     cat, pan, run = cfg["catenary"], cfg["pantograph"], cfg["run"]
     cw, mw = cat["contact_wire"], cat["messenger_wire"]
     rows = [
-        ("line", cat["name"]), ("spans x length", f"{cat['n_spans']} x {cat['span_length_m']:g} m"),
+        ("line", cat["name"]),
+        ("spans x length", f"{cat['n_spans']} x {cat['span_length_m']:g} m" if cat.get("spans") is None else
+         f"{len(cat['spans'])} spans of {min(s['length_m'] for s in cat['spans']):g} - "
+         f"{max(s['length_m'] for s in cat['spans']):g} m"),
         ("encumbrance", f"{cat['encumbrance_m']:g} m"),
         ("contact wire", f"{cw['tension_N']:g} N, {cw['line_density_kg_m']:g} kg/m"),
         ("messenger wire", f"{mw['tension_N']:g} N, {mw['line_density_kg_m']:g} kg/m"),

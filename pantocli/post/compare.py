@@ -182,7 +182,7 @@ def compare(config, outcome, rec: Record, tolerances: dict[str, float], offset_m
 
     res = outcome.result
     a, b = window_m(config)
-    span = config.catenary.span_length_m
+    span = max(np.diff(config.catenary.support_positions_m))   # the longest span: the force's period on a uniform line
     mx, mf = res.position_m[:, 0], outcome.filtered_N[:, 0]
     rf = filter_record(rec, config.run.filter_cutoff_Hz, config.run.filter_order)
     notes = list(rec.notes)

@@ -54,8 +54,8 @@ STATISTIC_NAMES = tuple(Statistics.__dataclass_fields__)
 def window_m(config: SimulationConfig) -> tuple[float, float]:
     """Evaluation window in pantograph position [m]."""
     first, last = config.run.window_spans
-    span = config.catenary.span_length_m
-    return (first - 1) * span, last * span
+    sup = config.catenary.support_positions_m
+    return sup[first - 1], sup[last]
 
 
 def statistics(config: SimulationConfig, res: SimulationResult, filtered_N: NDArray[np.float64],

@@ -2,7 +2,9 @@
 
 Equation of motion: ``M a + C v + K u + f_nl(u, t) = f``, with K holding every dropper taut and
 ``f_nl`` the two non-smooth parts: a slack dropper removes its force ``kd e d`` (e < 0), a head in
-contact adds ``kc delta g`` (delta > 0).
+contact adds ``kc delta g`` (delta > 0). The penetration ``delta = g^T u - r(x)`` is less the
+running surface's offset r at the head (the built line's short-wave irregularity; 0 on a line as
+designed, :meth:`pantocli.model.catenary.CatenaryModel.gap_m`).
 
 HHT-alpha (alpha = 0 is Newmark's average acceleration, beta = 1/4, gamma = 1/2)::
 
@@ -122,11 +124,13 @@ def contact_matrix(system: System, x_m: NDArray[np.float64]) -> sp.csr_matrix:
                          shape=(system.n_pantographs, system.n))
 
 
-def nonlinear_force(system: System, D: sp.csr_matrix, G: sp.csr_matrix, u: NDArray[np.float64]):
-    """f_nl(u), and the dropper extensions and contact penetrations it came from."""
+def nonlinear_force(system: System, D: sp.csr_matrix, G: sp.csr_matrix, u: NDArray[np.float64],
+                    r: NDArray[np.float64]):
+    """f_nl(u), and the dropper extensions and contact penetrations it came from (``r``: the
+    running surface's offset under each head [m])."""
     kd, kc = system.cat.dropper_k_N_m, system.contact_stiffness_N_m
     e = system.cat.dropper_e0_m + D @ u
-    delta = G @ u
+    delta = G @ u - r
     f_nl = D.T @ (-kd * np.minimum(e, 0.0)) + G.T @ (kc * np.maximum(delta, 0.0))
     return f_nl, e, delta
 
@@ -140,6 +144,7 @@ def static_state(system: System) -> NDArray[np.float64]:
     D = dropper_vectors(system)
     x0 = system.positions_m(0.0)
     G = contact_matrix(system, x0)
+    r0 = system.cat.gap_m(x0)
     kd, kc = system.cat.dropper_k_N_m, system.contact_stiffness_N_m
     e0 = system.cat.dropper_e0_m
     slack = np.zeros(D.shape[0], dtype=bool)
@@ -147,10 +152,10 @@ def static_state(system: System) -> NDArray[np.float64]:
     for _ in range(MAX_ACTIVE_SET_ITERATIONS):
         Ds, Gc = D[np.flatnonzero(slack)], G[np.flatnonzero(contact)]
         A = (K - kd * (Ds.T @ Ds) + kc * (Gc.T @ Gc)).tocsc()
-        rhs = f + Ds.T @ (kd * e0[slack])
+        rhs = f + Ds.T @ (kd * e0[slack]) + Gc.T @ (kc * r0[contact])
         u = spla.spsolve(A, rhs)
         new_slack = e0 + D @ u < 0
-        new_contact = G @ u > 0
+        new_contact = G @ u - r0 > 0
         if np.array_equal(new_slack, slack) and np.array_equal(new_contact, contact):
             return u
         slack, contact = new_slack, new_contact

@@ -95,10 +95,13 @@ def factorise(system: System, it: Integrator) -> Factor:
 
 
 def catenary_key(system: System, it: Integrator) -> str:
-    """Hash of everything the catenary's factorisation and loads depend on (values, not names)."""
+    """Hash of everything the catenary's factorisation depends on (values, not names): its
+    matrices, the dropper stiffness and the integrator. The loads and dropper extensions are not in
+    it: lines that differ only in their built geometry (dropper-length errors, irregularities)
+    share one factorisation and carry their own loads per lane."""
     cat = system.cat
     h = hashlib.sha256()
-    for a in (cat.M.data, cat.M.indices, cat.C.data, cat.K.data, cat.K.indices, cat.f, cat.dropper_e0_m,
+    for a in (cat.M.data, cat.M.indices, cat.C.data, cat.K.data, cat.K.indices,
               np.array([cat.dropper_k_N_m, it.a0, it.a1, it.w1])):
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()
@@ -211,7 +214,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         f0 = factors[keys[0]]
         U, dinv, Zd, dlo, dhi = f0.U, f0.dinv, f0.Zd, f0.lo, f0.hi
         Mv, Cv = _ell_values(cat0.M, cols), _ell_values(cat0.C, cols)
-        fcat = cat0.f.copy()
+        same_load = all(np.array_equal(s.cat.f, cat0.f) for s in lanes[1:])
+        fcat = cat0.f.copy() if same_load else _lanes([s.cat.f for s in lanes], G, L)
         DZ = f0.DZ
     else:
         fl = [factors[k] for k in keys]
@@ -245,7 +249,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     t = time_grid(s0)
     x = np.ascontiguousarray(s0.positions_m(t))
     n_t = x.shape[0]
-    geo = kn.Geometry(xn=cat0.mesh.x_m, elem_dofs=s0.elem_dofs.astype(np.int64), x=x)
+    gap = np.ascontiguousarray(np.stack([s.cat.gap_m(x) for s in lanes], axis=-1))     # (n_t, n_pan, B)
+    geo = kn.Geometry(xn=cat0.mesh.x_m, elem_dofs=s0.elem_dofs.astype(np.int64), x=x, r=gap)
 
     # the initial state: the static start, v = a = 0, r = 0
     ucat = _lanes([u[:n] for u in u_lanes], G, L)
@@ -267,7 +272,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         slack[:, b] = s.cat.dropper_e0_m + u[s.cat.dropper_m] - u[s.cat.dropper_c] < 0.0
         for p in range(n_pan):
             idx, val = s.contact_vector(p, float(x[0, p]))
-            delta = float(val @ u[idx])
+            delta = float(val @ u[idx]) - gap[0, p, b]
             contact[p, b] = delta > 0.0
             force[0, p, b] = s.contact_stiffness_N_m * max(delta, 0.0)
             head[0, p, b] = u[s.head_index(p)]

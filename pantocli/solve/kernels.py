@@ -7,7 +7,8 @@ the new state ``u1`` solves ``A u1 + w1 f_nl(u1) = b`` (``w1 = 1 - alpha``) with
 
     f_nl(u) = - kd sum_{j in S} e_j d_j  +  kc sum_{p in P} delta_p g_p
     e_j = e0_j + d_j^T u    (dropper extension; S: slack droppers, e_j < 0)
-    delta_p = g_p^T u       (penetration of head p; P: heads in contact, delta_p > 0)
+    delta_p = g_p^T u - r_p (penetration of head p, less the running surface's offset r_p under
+                             it; P: heads in contact, delta_p > 0)
 
 ``d_j`` picks messenger minus contact height at dropper j; ``g_p = e_head(p) - N(x_p)`` picks the
 head height minus the Hermite interpolation of the wire height under it. With ``u0 = A^-1 b``,
@@ -18,7 +19,7 @@ head height minus the Hermite interpolation of the wire height under it. With ``
 Taking ``d_i^T`` and ``g_q^T`` of this gives the small active-set system, size |S| + |P|::
 
     [ I - w1 kd DZ_SS      w1 kc GZ_PS^T   ] [ e_S     ]   [ e0_S + d_S^T u0 ]
-    [ -w1 kd GZ_PS         I + w1 kc GG_PP ] [ delta_P ] = [ g_P^T u0         ]
+    [ -w1 kd GZ_PS         I + w1 kc GG_PP ] [ delta_P ] = [ g_P^T u0 - r_P   ]
 
     DZ_ij = d_i^T z_j,   GZ_qj = g_q^T z_j = d_j^T z_q (A is symmetric),   GG_qp = g_q^T z_p
 
@@ -83,8 +84,9 @@ _FM = {"contract"}      # fused multiply-add only; no reassociation
 Catenary = namedtuple("Catenary", "U dinv cols Mv Cv f Zd dlo dhi DZ e0 kd dm dc sup")
 # pantographs, per lane: Mp, Cp, Ainv (n_p, n_p, B); fp (n_p, B); kc (B,)
 Pantographs = namedtuple("Pantographs", "Mp Cp Ainv fp kc")
-# xn (n_nodes,) node positions; elem_dofs (n_el, 4); x (n_t, n_pan) head positions per step
-Geometry = namedtuple("Geometry", "xn elem_dofs x")
+# xn (n_nodes,) node positions; elem_dofs (n_el, 4); x (n_t, n_pan) head positions per step;
+# r (n_t, n_pan, B) the running surface's offset under each head, per lane (its line's irregularity)
+Geometry = namedtuple("Geometry", "xn elem_dofs x r")
 # y (G, n, L) solve buffer; p, q (G, n, L) state; s, acc, res HHT state (or (1, 1, 1) unused);
 # pp, pq, ps, pacc, pres (n_pan, n_p, B) the pantographs' state; u0p (n_pan, n_p, B)
 State = namedtuple("State", "y p q s acc res pp pq ps pacc pres u0p")
@@ -615,7 +617,7 @@ def _solve_small(A, rhs, m):
 
 
 @njit(cache=True, fastmath=_FM)
-def active_sets(c, cat, pan, st, cor, rec, step, max_iter):
+def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
     """Stage 3, per lane: the small active-set system, iterated until the set repeats; the
     correction coefficients of stage 4; the recorded channels. A lane whose set does not settle
     (or whose numbers are not finite) is marked failed at this step and left out from then on."""
@@ -654,7 +656,7 @@ def active_sets(c, cat, pan, st, cor, rec, step, max_iter):
             for k in range(4):
                 if gidx[q, k] >= 0:
                     s += gval[q, k] * y[g, gidx[q, k], ln]
-            gu0[q] = s
+            gu0[q] = s - geo.r[step, q, b]
             for j in range(nd):
                 s = 0.0
                 for k in range(4):
@@ -788,7 +790,7 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter):
         for g in range(G):
             backward(w, cat.U, cat.dinv, st.y, g)
         contact_columns(w, w_one, cat, geo, step, cor)
-        nsl = active_sets(c, cat, pan, st, cor, rec, step, max_iter)
+        nsl = active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter)
         alive = 0
         for b in range(B):
             if rec.fail[b] < 0:

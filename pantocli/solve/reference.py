@@ -48,7 +48,8 @@ def simulate_reference(system: System) -> SimulationResult:
     v = np.zeros_like(u)
     a = np.zeros_like(u)
     G = contact_matrix(system, x[0])
-    f_nl, e, delta = nonlinear_force(system, D, G, u)
+    gap = system.cat.gap_m(x)                      # (n_t, n_p) running surface's offset under each head
+    f_nl, e, delta = nonlinear_force(system, D, G, u, gap[0])
     r = C @ v + K @ u + f_nl - f
     slack, contact = e < 0, delta > 0
     iterations = 0
@@ -68,9 +69,9 @@ def simulate_reference(system: System) -> SimulationResult:
             iterations += 1
             Ds, Gc = D[np.flatnonzero(slack)], G[np.flatnonzero(contact)]
             A_s = (A + it.w1 * (-kd * (Ds.T @ Ds) + kc * (Gc.T @ Gc))).tocsc()
-            u_new = spla.spsolve(A_s, b + it.w1 * (Ds.T @ (kd * e0[slack])))
+            u_new = spla.spsolve(A_s, b + it.w1 * (Ds.T @ (kd * e0[slack]) + Gc.T @ (kc * gap[n][contact])))
             e = e0 + D @ u_new
-            delta = G @ u_new
+            delta = G @ u_new - gap[n]
             new_slack, new_contact = e < 0, delta > 0
             if np.array_equal(new_slack, slack) and np.array_equal(new_contact, contact):
                 break
