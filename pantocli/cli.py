@@ -756,6 +756,74 @@ def compare_cmd(config, measured, speed, sampling, offset, sets, tolerances, che
         sys.exit(1)
 
 
+@main.command("elasticity")
+@click.argument("config")
+@click.option("--force-N", "force", type=float, default=100.0, show_default=True,
+              help="Static upward force on the contact wire [N] (small against the dropper forces keeps it linear).")
+@click.option("--from-m", "x_from", type=float, default=None, help="First position [m] (default: the window's start).")
+@click.option("--to-m", "x_to", type=float, default=None, help="Last position [m] (default: the window's end).")
+@click.option("--step-m", "step", type=float, default=1.0, show_default=True, help="Step between positions [m].")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Override a field by dotted path.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Output folder (default: results/elasticity/<config name>).")
+@click.option("--quiet", is_flag=True, help="Print nothing but errors.")
+@_handle_errors
+def elasticity_cmd(config, force, x_from, x_to, step, sets, out_dir, quiet):
+    """The catenary's static elasticity: the contact wire's uplift per newton of a static upward
+    force moved along the line (default: every span of the evaluation window, 1 m steps)."""
+    from pantocli.errors import ConfigError
+    from pantocli.io.figures import save_figure
+    from pantocli.io.folders import check_target, result_folder
+    from pantocli.io.results import write_elasticity
+    from pantocli.model.catenary import build_catenary
+    from pantocli.model.elasticity import elasticity
+    from pantocli.plot.figures import elasticity_figure
+    from pantocli.post.statistics import window_m
+
+    path = _resolve_config(config)
+    cfg, _ = _load(path, sets, ())
+    length = cfg.catenary.length_m
+    a, b = window_m(cfg)
+    x_from = a if x_from is None else x_from
+    x_to = b if x_to is None else x_to
+    problems = []
+    if not (np.isfinite(force) and 0 < force <= 1e4):
+        problems.append(f"--force-N: {force:g} must be a force in (0, 10000] N")
+    for opt, v in (("--from-m", x_from), ("--to-m", x_to)):
+        if not (np.isfinite(v) and 0 <= v <= length):
+            problems.append(f"{opt}: {v:g} m must lie on the line, 0 - {length:g} m")
+    if not problems and x_to <= x_from:
+        problems.append(f"--to-m: {x_to:g} m must lie after --from-m ({x_from:g} m)")
+    if not (np.isfinite(step) and 0 < step):
+        problems.append(f"--step-m: {step:g} must be a positive distance [m]")
+    elif not problems and (x_to - x_from) / step > 100_000:
+        problems.append(f"--step-m: {step:g} m over {x_to - x_from:g} m makes more than 100,000 positions; allowed at "
+                        "most 100,000 (a longer step or a shorter stretch)")
+    if problems:
+        raise ConfigError(problems)
+    out = Path(out_dir) if out_dir else Path("results") / "elasticity" / cfg.name
+    check_target(out, "--out" if out_dir else "result folder")
+    x = np.arange(x_from, x_to + 1e-9 * step, step)
+    el = elasticity(build_catenary(cfg.catenary, cfg.run), np.array(cfg.catenary.support_positions_m), x, force)
+    with result_folder(out, {"kind": "elasticity", "config_file": str(path.resolve())},
+                       "--out" if out_dir else "result folder") as stage:
+        write_elasticity(el, cfg, path, stage)
+        save_figure(elasticity_figure(el, cfg.catenary.name), stage / "elasticity")
+    if quiet:
+        return
+    click.echo(f"{cfg.catenary.name}: static elasticity under {force:g} N, {x_from:g} - {x_to:g} m every {step:g} m")
+    click.echo("span   from [m]    to [m]  max [mm/N]  at [m]  min [mm/N]  at [m]  mean [mm/N]  uniformity")
+    for s in el.spans:
+        click.echo(f"{s.span:4d}  {s.start_m:9.1f} {s.end_m:9.1f}  {s.max_mm_N:10.4f} {s.max_at_m:7.1f}  "
+                   f"{s.min_mm_N:10.4f} {s.min_at_m:7.1f}  {s.mean_mm_N:11.4f}  {s.uniformity:10.3f}")
+    slack = el.slack_droppers > 0
+    if np.any(slack):
+        click.echo(f"note: under {force:g} N, droppers go slack for the force at {int(slack.sum())} position(s) between "
+                   f"{el.position_m[slack][0]:g} and {el.position_m[slack][-1]:g} m: the elasticity there is not "
+                   "linear in the force (a smaller --force-N gives the linear figure)")
+    click.echo(f"wrote elasticity.csv, elasticity.json and the plot to {out}/")
+
+
 @main.command("receptance")
 @click.argument("config")
 @click.option("--fmax-Hz", "fmax", type=click.FloatRange(min=0, min_open=True), default=20.0, show_default=True)

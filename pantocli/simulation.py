@@ -150,7 +150,7 @@ def batch_key(config: SimulationConfig, speed_km_h: float) -> tuple:
     """Design points with equal keys share a mesh, speed, time step, integrator, train and run
     positions, and can go through the solver as lanes of one batch."""
     cat, run = config.catenary, config.run
-    mesh = ((cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m)) if cat.is_uniform
+    mesh = ((cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m)) if cat.uniform_mesh
             else tuple(cat.key_points_m()))
     return (mesh, run.element_length_m, float(speed_km_h),
             run.time_step_s, run.integrator, run.hht_alpha if run.integrator == "hht" else 0.0,

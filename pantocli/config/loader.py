@@ -24,6 +24,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from pantocli.config.schema import CatenaryConfig, PantographConfig, SimulationConfig
+from pantocli.config.tables import read_csv
 from pantocli.config.yamlio import clip, parse_yaml, read_yaml_mapping
 from pantocli.errors import ConfigError
 from pantocli.resources import piece_file
@@ -46,6 +47,31 @@ def _deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
         else:
             out[k] = copy.deepcopy(v)
     return out
+
+
+def inline_profile(cat: Any, base_dir: Path, where: str) -> None:
+    """Replace ``irregularity.profile_csv: FILE`` of a catenary mapping by the profile it holds
+    (``irregularity.profile``: source, position_m, deviation_mm), read from FILE beside the file
+    that named it. FILE is a plain relative path inside that folder (no absolute path, no ..)."""
+    irr = cat.get("irregularity") if isinstance(cat, dict) else None
+    if not isinstance(irr, dict) or "profile_csv" not in irr:
+        return
+    name = irr["profile_csv"]
+    field = f"{where}: catenary.irregularity.profile_csv" if where else "irregularity.profile_csv"
+    if not isinstance(name, str) or not name.strip():
+        raise ConfigError(f"{field}: expected the name of a CSV file (columns position_m, deviation_mm), given "
+                          f"{clip(name)}")
+    rel = Path(name)
+    if rel.is_absolute() or ".." in rel.parts:
+        raise ConfigError(f"{field}: {clip(name)} must be a file beside the file that names it (a relative path "
+                          "without ..), not an absolute path or one that climbs out")
+    if "profile" in irr:
+        raise ConfigError(f"{field}: give profile_csv or profile, not both")
+    csv = base_dir / rel
+    df = read_csv(csv, "height profile", required=["position_m", "deviation_mm"], min_rows=2)
+    rest = {k: v for k, v in irr.items() if k != "profile_csv"}
+    cat["irregularity"] = {**rest, "profile": {"source": str(csv), "position_m": df["position_m"].tolist(),
+                                               "deviation_mm": df["deviation_mm"].tolist()}}
 
 
 def resolve_run_dict(path: Path) -> tuple[dict[str, Any], dict[str, Path]]:
@@ -78,8 +104,21 @@ def resolve_run_dict(path: Path) -> tuple[dict[str, Any], dict[str, Path]]:
         except ConfigError as exc:
             problems.append(f"{path}: {exc}")
             continue
-        data[kind] = _deep_merge(read_yaml(piece_path), overrides)
+        piece = read_yaml(piece_path)
+        if kind == "catenary":
+            try:
+                inline_profile(piece, piece_path.parent, str(piece_path))
+                inline_profile(overrides, path.parent, str(path))
+            except ConfigError as exc:
+                problems += exc.problems
+                continue
+        data[kind] = _deep_merge(piece, overrides)
         sources[kind] = piece_path if not overrides else path
+    if isinstance(data.get("catenary"), dict) and sources.get("catenary") == path and "base" not in (data.get("catenary") or {}):
+        try:
+            inline_profile(data["catenary"], path.parent, str(path))   # a catenary given inline
+        except ConfigError as exc:
+            problems += exc.problems
     if problems:
         raise ConfigError(problems)
     return data, sources
@@ -258,6 +297,7 @@ def load_config(path: Path | str, overrides: dict[str, Any] | None = None,
     labels = {k: (option_of or {}).get(k, "--set") for k in (overrides or {})}
     if overrides:
         data = apply_overrides(data, overrides, source="--set")
+        inline_profile(data.get("catenary"), Path.cwd(), "--set")
     try:
         return SimulationConfig.model_validate(data)
     except ValidationError as exc:
@@ -268,6 +308,8 @@ def load_piece(path: Path | str, kind: str) -> BaseModel:
     """Load a catenary or pantograph file on its own."""
     path = Path(path)
     data = read_yaml(path)
+    if kind == "catenary":
+        inline_profile(data, path.parent, "")
     try:
         return _PIECES[kind].model_validate(data)
     except ValidationError as exc:

@@ -375,9 +375,10 @@ class CatenaryConfig(_Frozen):
         return out
 
     @property
-    def is_uniform(self) -> bool:
-        """True for the uniform form with nothing local (no point masses, worn wire or irregularity)."""
-        return self.spans is None and not self.point_masses and not self.worn_sections and self.irregularity is None
+    def uniform_mesh(self) -> bool:
+        """True for the uniform form with no point masses or worn stretches: one span's mesh repeated
+        (an irregularity changes no node)."""
+        return self.spans is None and not self.point_masses and not self.worn_sections
 
 
 class AerodynamicConfig(_Frozen):
@@ -578,5 +579,5 @@ def _gaps_m(cat: CatenaryConfig) -> list[float]:
 def _min_element_m(cat: CatenaryConfig, element_length_m: float) -> float:
     """Shortest element the mesher makes (each gap between the mesh's key points is split into
     equal elements no longer than ``element_length_m``) [m]."""
-    gaps = _gaps_m(cat) if cat.is_uniform else _all_gaps_m(cat)
+    gaps = _gaps_m(cat) if cat.uniform_mesh else _all_gaps_m(cat)
     return min(g / max(1, math.ceil(g / element_length_m - 1e-9)) for g in gaps)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -116,4 +117,23 @@ def write_comparison(cmp, out_dir: Path) -> list[Path]:
         "measured_valid": rec.valid.astype(float),
         "simulated_filtered_N": np.interp(pos, cmp.model_position_m, cmp.model_filtered_N)}))
     files += save_figure(comparison_figure(cmp), out_dir / "comparison")
+    return files
+
+
+def write_elasticity(el, config, config_path: Path | str, out_dir: Path) -> list[Path]:
+    """elasticity.csv (position_m, uplift_mm, elasticity_mm_N, slack_droppers), elasticity.json
+    (per span: max, min, mean, uniformity and where the max and min lie)."""
+    out_dir = Path(out_dir)
+    files = [write_csv(out_dir / "elasticity.csv", {
+        "position_m": el.position_m, "uplift_mm": el.uplift_m * 1e3, "elasticity_mm_N": el.elasticity_mm_N,
+        "slack_droppers": el.slack_droppers})]
+    spans = [{**dataclasses.asdict(s), "uniformity": s.uniformity} for s in el.spans]
+    slack = el.position_m[el.slack_droppers > 0]
+    files.append(write_json(out_dir / "elasticity.json", {
+        "catenary": config.catenary.name, "force_N": el.force_N, "spans": spans,
+        "positions_with_slack_droppers": len(slack),
+        "slack_droppers_from_m": float(slack[0]) if len(slack) else None,
+        "slack_droppers_to_m": float(slack[-1]) if len(slack) else None,
+        "config": config.model_dump(mode="json"), "config_file": str(config_path),
+        "config_sha256": sha256_file(config_path), "versions": versions()}))
     return files

@@ -135,50 +135,62 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
         held_nodes = np.searchsorted(mesh.x_m, dev.held_x_m)
         held_target[held_nodes] += dev.held_m
     msg_ref = messenger_reference_m(cat, mesh.x_m[mesh.dropper_nodes])
+    # the steady-arm spring's force at zero displacement: it is unstretched at the wire's design
+    # height at the support (the held one with hold: design_height), so k h there
+    sa_rest = sa.stiffness_N_m * (held_target if hold_supports else target)[inner]
     pm_nodes, pm_kg = point_mass_nodes(cat, mesh)
 
     contact_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WC, DOF_PER_NODE * np.arange(nn) + TC])
     mess_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WM, DOF_PER_NODE * np.arange(nn) + TM])
 
-    # 1-3: design the droppers; iterate on the dropper masses (they depend on the lengths).
-    length = msg_ref.copy()
-    for _ in range(50):
-        m_drop = cat.dropper_line_density_kg_m * length
+    held = np.concatenate([dc_g, DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WC] + ([sc_g] if hold_supports else []))
+    free_c = np.setdiff1d(contact_dofs, held)
+    free_m = np.setdiff1d(mess_dofs, anchors)
+    Kc1 = (K_cw + (0 if hold_supports else K_sa)).tocsr()
+    Km = (K_mw + K_ms).tocsr()
+
+    def design(heights, m_drop):
+        """Steps 1-3 for contact-wire heights ``heights`` at the held points and dropper masses
+        ``m_drop``: the contact wire, the messenger, the dropper lengths."""
         point_c = np.zeros(n_dof)
         np.add.at(point_c, dc_g, cat.contact_clamp_mass_kg + m_drop / 2)
         point_c[sc_g] += sa.mass_kg
         np.add.at(point_c, DOF_PER_NODE * pm_nodes + WC, pm_kg)
         point_m = np.zeros(n_dof)
         np.add.at(point_m, dm_g, cat.messenger_clamp_mass_kg + m_drop / 2)
-
         # 1. contact wire held at droppers (and supports), under gravity
-        held = np.concatenate([dc_g, DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WC]
-                              + ([sc_g] if hold_supports else []))
-        Kc1 = K_cw + (0 if hold_supports else K_sa)
         load_c = fc - g * point_c
+        if not hold_supports:
+            load_c[sc_g] += sa_rest             # the spring is unstretched at design height
         u = np.zeros(n_dof)
-        u[held] = held_target[held // DOF_PER_NODE]
-        free_c = np.setdiff1d(contact_dofs, held)
+        u[held] = heights[held // DOF_PER_NODE]
         Kff = Kc1[free_c][:, free_c].tocsc()
         u[free_c] = spla.spsolve(Kff, load_c[free_c] - Kc1[free_c][:, held] @ u[held])
         reaction = Kc1 @ u - load_c
         f_drop = reaction[dc_g]           # upward force the dropper must supply [N]
         preload = reaction[sc_g] if hold_supports else np.zeros(len(inner))
-
         # 2. messenger under gravity and the dropper forces
         load_m = fm - g * point_m
         np.add.at(load_m, dm_g, -f_drop)
-        Km = (K_mw + K_ms).tocsr()
-        free_m = np.setdiff1d(mess_dofs, anchors)
         um = np.zeros(n_dof)
         um[free_m] = spla.spsolve(Km[free_m][:, free_m].tocsc(), load_m[free_m])
-
         # 3. dropper lengths
-        new_length = msg_ref + um[dm_g] - u[dc_g]
+        return u, um, f_drop, preload, point_c, point_m, msg_ref + um[dm_g] - u[dc_g]
+
+    # 1-3: design the droppers; iterate on the dropper masses (they depend on the lengths)
+    length = msg_ref.copy()
+    for _ in range(50):
+        m_drop = cat.dropper_line_density_kg_m * length
+        u, um, f_drop, preload, point_c, point_m, new_length = design(target, m_drop)
         done = np.max(np.abs(new_length - length)) < 1e-12
         length = new_length
         if done:
             break
+    if dev is not None:
+        # the built line: the held deviations set the dropper lengths; the droppers' lumped masses
+        # stay the design's (millimetres of length are far below a gram of dropper), so the built
+        # line has the design's matrices and shares its factorisation
+        u, um, f_drop, preload, point_c, point_m, length = design(held_target, m_drop)
 
     bad = np.flatnonzero(f_drop <= 0)
     if len(bad):
@@ -207,7 +219,7 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     d_vals = kd * np.concatenate([np.ones(ndrop), -np.ones(ndrop), -np.ones(ndrop), np.ones(ndrop)])
     K_all = (K0_all + sp.coo_matrix((d_vals, (d_rows, d_cols)), shape=(n_dof, n_dof))).tocsr()
     f_all = fc + fm - g * (point_c + point_m)
-    f_all[sc_g] += preload
+    f_all[sc_g] += preload + sa_rest
     # taut droppers: internal force kd (e0 + d^T u) d, its constant part moves to the load
     np.add.at(f_all, dm_g, -kd * e0)
     np.add.at(f_all, dc_g, kd * e0)

@@ -8,16 +8,18 @@ k * span_length_m, one span's mesh repeated), so its results do not change by a 
 Departures from the design (``catenary.irregularity``) enter the model in two places
 (``shared/design/real-lines.md``):
 
-- **the static design**: the deviation d(x) at every point the catenary holds the contact wire
-  (droppers, and supports whose steady arms hold the wire at design height) is added to the design
-  height there, so the dropper lengths (and steady-arm preloads) are the ones that give that
-  profile; between the held points the wire hangs as it will, which for a tensioned wire adds the
-  straight-line interpolation of the held deviations to its sag. Wavelengths longer than about two
-  dropper intervals are held this way.
-- **the contact gap**: what the held points cannot carry, r(x) = d(x) - (the straight-line
-  interpolation of d through the held points), is a geometric offset of the wire's running
-  surface where the head meets it (waviness, wear, kinks shorter than a dropper interval). It
-  changes no matrix, so lines that differ only in it share one factorisation.
+- **the static design**: the long-wave part of the deviation, d_long (wavelengths above
+  lambda_c = 2 x the longest interval between held points, with a cosine taper from 1.5 lambda_c
+  down to lambda_c), is added to the design height at every point the catenary holds the contact
+  wire (droppers, and supports whose steady arms hold the wire at design height), so the dropper
+  lengths (and steady-arm preloads) are the ones that give that profile; between the held points
+  the wire hangs as it will, which for a tensioned wire adds the straight-line interpolation of
+  the held deviations to its sag. Shorter waves cannot be held by droppers (they would be aliased
+  into a kinked wire, or into droppers in compression on a stiff line).
+- **the contact gap**: the rest, r(x) = d(x) - (the straight-line interpolation of d_long through
+  the held points), is a geometric offset of the wire's running surface where the head meets it
+  (waviness, wear, kinks shorter than two dropper intervals). It changes no matrix, so lines that
+  differ only in it share one factorisation.
 
 Dropper-length errors change each dropper's unstretched length (and so the static state); they
 too change no matrix.
@@ -25,6 +27,7 @@ too change no matrix.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -60,7 +63,7 @@ def _split(a: float, b: float, element_length_m: float) -> NDArray[np.float64]:
 def build_mesh(cat: CatenaryConfig, element_length_m: float) -> Mesh:
     """Split each gap between the line's key points (supports, droppers, point masses and their
     parts' ends, worn stretches' ends) into equal elements of at most the target length."""
-    if cat.is_uniform:
+    if cat.uniform_mesh:
         assert cat.span_length_m is not None and cat.n_spans is not None
         key = np.array([0.0, *cat.dropper_positions_m, cat.span_length_m])
         span_local = np.concatenate([_split(a, b, element_length_m) for a, b in itertools.pairwise(key)])
@@ -151,6 +154,33 @@ def point_mass_nodes(cat: CatenaryConfig, mesh: Mesh) -> tuple[NDArray[np.int64]
 # departures from the design
 
 
+def _hold_weight(k_1_m: NDArray[np.float64], lam_c_m: float) -> NDArray[np.float64]:
+    """Share of a wave of wavenumber k [1/m] that the held points carry: 1 for wavelengths above
+    1.5 lambda_c, 0 below lambda_c, a cosine taper between."""
+    lo, hi = 1.0 / (1.5 * lam_c_m), 1.0 / lam_c_m
+    t = np.clip((np.asarray(k_1_m) - lo) / (hi - lo), 0.0, 1.0)
+    return 0.5 * (1.0 + np.cos(np.pi * t))
+
+
+def _long_profile(x_m: NDArray[np.float64], d_m: NDArray[np.float64], length_m: float, lam_c_m: float) \
+        -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The long-wave part of a profile over the line: resampled on a grid of lambda_c / 40 (at
+    most 0.1 m); the straight line through its two end values (a wave longer than the line: held
+    whole) taken off, and the rest extended as an odd function about both ends, so that the
+    periodic extension has no jump in value or slope (the leakage of a jump would reach every
+    wavenumber); weighted in wavenumber."""
+    dx = min(0.1, lam_c_m / 40.0)
+    n = max(2, math.ceil(length_m / dx) + 1)
+    grid = np.linspace(0.0, length_m, n)
+    d = np.interp(grid, x_m, d_m)
+    trend = d[0] + (d[-1] - d[0]) * grid / length_m
+    r = d - trend
+    ext = np.concatenate([r, -r[-2:0:-1]])
+    k = np.fft.rfftfreq(len(ext), grid[1] - grid[0])
+    long = np.fft.irfft(np.fft.rfft(ext) * _hold_weight(k, lam_c_m), len(ext))[:n]
+    return grid, long + trend
+
+
 def _random_lines(cat: CatenaryConfig):
     r = cat.irregularity.random if cat.irregularity is not None else None
     if r is None or r.rms_mm == 0.0:
@@ -178,19 +208,27 @@ class Deviation:
     held_x_m: NDArray[np.float64]
     held_m: NDArray[np.float64]
     dropper_errors_m: NDArray[np.float64]
+    hold_wavelength_m: float            # lambda_c: shorter waves are not held by the droppers
 
     @property
     def has_gap(self) -> bool:
         return self.profile_m is not None or self.random is not None
 
-    def deviation_m(self, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
-        """The height deviation d(x) of the contact wire [m] (0 outside the line)."""
+    def deviation_m(self, x_m: NDArray[np.float64], long_only: bool = False) -> NDArray[np.float64]:
+        """The height deviation d(x) of the contact wire [m] (0 outside the line); with
+        ``long_only`` its long-wave part d_long, the share the held points carry."""
         x = np.asarray(x_m, dtype=float)
         d = np.zeros(x.shape)
         if self.profile_m is not None:
-            d += np.interp(x, self.profile_x_m, self.profile_m)
+            if long_only:
+                grid, long = _long_profile(self.profile_x_m, self.profile_m, self.length_m, self.hold_wavelength_m)
+                d += np.interp(x, grid, long)
+            else:
+                d += np.interp(x, self.profile_x_m, self.profile_m)
         if self.random is not None:
             k, amp, phase = self.random
+            if long_only:
+                amp = amp * _hold_weight(k, self.hold_wavelength_m)
             flat = x.ravel()
             acc = np.zeros(flat.shape)
             for c in range(0, len(k), 64):   # blocks of wavenumbers: memory stays (n_x, 64)
@@ -223,11 +261,13 @@ def deviation(cat: CatenaryConfig, mesh: Mesh, held_nodes: NDArray[np.int64]) ->
     if ir.profile is not None:
         px = np.asarray(ir.profile.position_m, dtype=float)
         pm = np.asarray(ir.profile.deviation_mm, dtype=float) * 1e-3
-    dev = Deviation(length_m=cat.length_m, profile_x_m=px, profile_m=pm, random=_random_lines(cat),
-                    held_x_m=np.zeros(0), held_m=np.zeros(0), dropper_errors_m=errors)
     ends = mesh.support_nodes[[0, -1]]
     nodes = np.unique(np.concatenate([held_nodes, ends]))
     xh = mesh.x_m[nodes]
-    held = np.where(np.isin(nodes, ends), 0.0, dev.deviation_m(xh))   # the anchors hold the wire at 0
-    return Deviation(length_m=dev.length_m, profile_x_m=px, profile_m=pm, random=dev.random,
-                     held_x_m=xh, held_m=held, dropper_errors_m=errors)
+    lam_c = 2.0 * float(np.max(np.diff(xh)))
+    dev = Deviation(length_m=cat.length_m, profile_x_m=px, profile_m=pm, random=_random_lines(cat),
+                    held_x_m=xh, held_m=np.zeros(len(xh)), dropper_errors_m=errors, hold_wavelength_m=lam_c)
+    if not dev.has_gap:
+        return dev
+    held = np.where(np.isin(nodes, ends), 0.0, dev.deviation_m(xh, long_only=True))   # the anchors hold the wire at 0
+    return dataclasses.replace(dev, held_m=held)

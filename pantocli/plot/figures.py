@@ -417,3 +417,26 @@ def calibration_figure(outcome, runs: pd.DataFrame | None) -> Figure:
     fig.suptitle("calibration: misfit of every run")
     fig.tight_layout()
     return fig
+
+
+def elasticity_figure(el, title: str) -> Figure:
+    """Elasticity along the line, with each span's max, min and uniformity."""
+    fig, ax = _fig(SIM_SIZE_IN)
+    ax.plot(el.position_m, el.elasticity_mm_N, color="C0", lw=1.2)
+    for s in el.spans:
+        ax.axvline(s.start_m, color="0.8", lw=0.6, ls=":")
+        ax.plot([s.max_at_m], [s.max_mm_N], "v", color="C3", ms=5)
+        ax.plot([s.min_at_m], [s.min_mm_N], "^", color="C2", ms=5)
+        ax.annotate(f"u = {s.uniformity:.2f}", ((s.start_m + s.end_m) / 2, s.max_mm_N), ha="center", va="bottom",
+                    fontsize=7)
+    slack = el.slack_droppers > 0
+    if np.any(slack):
+        ax.plot(el.position_m[slack], el.elasticity_mm_N[slack], ".", color="C1", ms=3, label="a dropper slack")
+        ax.legend(fontsize=7)
+    ax.set_xlabel("position of the force [m]")
+    ax.set_ylabel("elasticity [mm/N]")
+    ax.set_title(f"{title}: static elasticity under {el.force_N:g} N")
+    ax.set_ylim(0, 1.12 * float(np.max(el.elasticity_mm_N)))
+    ax.grid(alpha=0.2)
+    fig.tight_layout()
+    return fig

@@ -410,3 +410,19 @@ class Runner:
             if close is not None:
                 close()
         return [rows[s.run_id] for s in specs]
+
+    def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> list[Any]:
+        """A map-like callable (for scipy's ``workers=``): ``fn`` over ``items`` in parallel, in order."""
+        import joblib
+        from joblib import Parallel, delayed
+
+        items = list(items)
+        if self.backend == "dask":
+            from dask.distributed import Client
+
+            with Client(self.scheduler, timeout=f"{self.scheduler_timeout_s}s", set_as_default=False) as client:
+                return client.gather(client.map(fn, items, pure=False))
+        if self.n_jobs == 1:
+            return [fn(x) for x in items]
+        with joblib.parallel_config(backend="loky", inner_max_num_threads=1):
+            return list(Parallel(n_jobs=self.n_jobs)(delayed(fn)(x) for x in items))
