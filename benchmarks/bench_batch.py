@@ -3,7 +3,10 @@
 Prints, on one core: the single run (the batch of one); batches of 4, 8 and 16 pantograph variants
 (masses, stiffnesses, dampings and static force scattered +/- 10 %: they share the catenary's
 factorisation); a batch of 8 catenary variants (tensions and dropper stiffness: every lane its own
-factors). For each: the time loop and the whole solve (factorisation, static starts, loop),
+factors); a batch of 8 irregular lines (the seed line with dropper-length errors of sd 5 mm and a
+1.5 mm rms waviness over 1 - 10 m, each from its own seed: they change no matrix, so they share
+one factorisation and carry their own loads, dropper extensions and contact-gap offsets). For
+each: the time loop and the whole solve (factorisation, static starts, loop),
 microseconds per variant-step, and the throughput ratio against the single run measured here.
 Then the peak resident memory of a process that runs one batch of 16 (a fresh subprocess per
 figure, so the peak is that batch's).
@@ -45,7 +48,15 @@ CATENARY = {"catenary.contact_wire.tension_N": 20000.0, "catenary.messenger_wire
             "catenary.dropper_stiffness_N_m": 1e5}
 
 
+def irregular(k: int) -> dict:
+    return {"catenary.irregularity": {
+        "droppers": {"sd_mm": 5.0, "seed": 1000 + k},
+        "random": {"rms_mm": 1.5, "wavelength_min_m": 1.0, "wavelength_max_m": 10.0, "seed": 2000 + k}}}
+
+
 def variants(cfg, kind: str, n: int, seed: int = 1):
+    if kind == "irregular-line":
+        return [build_system(cfg.updated(irregular(k)), SPEED) for k in range(n)]
     rng = np.random.default_rng(seed)
     base = PANTOGRAPH if kind == "pantograph" else CATENARY
     cat = build_catenary(cfg.catenary, cfg.run) if kind == "pantograph" else None
@@ -90,13 +101,16 @@ def main() -> None:
     print(f"seed case: {single[0].n} unknowns, {steps} steps, one core")
     print(f"{'':28s}{'loop [s]':>9s}{'solve [s]':>10s}{'us/variant-step':>17s}{'loop ratio':>12s}{'solve ratio':>12s}")
     print(f"{'single run':28s}{loop1:9.3f}{total1:10.3f}{loop1 / steps * 1e6:17.1f}{1.0:11.2f}x{1.0:11.2f}x")
-    for kind, sizes in (("pantograph", (4, 8, 16)), ("catenary", (8,))):
+    for kind, sizes in (("pantograph", (4, 8, 16)), ("catenary", (8,)), ("irregular-line", (8,))):
         for n in sizes:
             systems = variants(cfg, kind, n)
             simulate_batch(systems)
             loop, total, _ = timed(systems, 2)
+            if kind == "pantograph" and n == 8:
+                loop8 = loop
+            extra = f"  ({loop8 / loop:.2f}x the 8 pantograph variants)" if kind == "irregular-line" else ""
             print(f"{f'{n:2d} {kind} variants':28s}{loop:9.3f}{total:10.3f}{loop / n / steps * 1e6:17.1f}"
-                  f"{loop1 * n / loop:11.2f}x{total1 * n / total:11.2f}x")
+                  f"{loop1 * n / loop:11.2f}x{total1 * n / total:11.2f}x{extra}")
     for n in (1, 16):
         out = subprocess.run([sys.executable, __file__, "--memory", str(n)], capture_output=True, text=True, check=True)
         print(f"peak resident memory, a process running {n:2d} pantograph variant(s): "

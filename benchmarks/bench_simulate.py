@@ -3,7 +3,10 @@
 Prints the time loop and whole-run times of `fast` and `reference` and their ratio, for the
 shipped seed case (configs/s50-1-305.yaml, 13 spans) and for the paper's own 10-span line
 (start at x = 0, window spans 5-6), then the wall time of the whole
-`panto simulate configs/s50-1-305.yaml` process with warm caches (best of 3).
+`panto simulate configs/s50-1-305.yaml` process with warm caches (best of 3). Then the single run
+on an irregular seed line (dropper-length errors sd 5 mm and a 1.5 mm rms waviness over 1 - 10 m)
+against the regular one, both measured here, whole solve and time loop (best of 5 each,
+alternated).
 
     python benchmarks/bench_simulate.py [--skip-reference]
 
@@ -80,6 +83,25 @@ def main() -> None:
         walls.append(time.perf_counter() - t0)
     print(f"whole process `panto simulate configs/s50-1-305.yaml` (warm caches): best {min(walls):.2f} s "
           f"of {', '.join(f'{w:.2f}' for w in walls)}")
+    cfg = load_config(ROOT / "configs" / "s50-1-305.yaml")
+    irr = cfg.updated({"catenary.irregularity": {
+        "droppers": {"sd_mm": 5.0, "seed": 1}, "random": {"rms_mm": 1.5, "wavelength_min_m": 1.0,
+                                                          "wavelength_max_m": 10.0, "seed": 2}}})
+    v = cfg.run.speeds_km_h[0]
+    best = {"regular": [float("inf")] * 3, "irregular": [float("inf")] * 3}
+    for _ in range(5):
+        for name, c in (("regular", cfg), ("irregular", irr)):
+            t0 = time.perf_counter()
+            system = build_system(c, v)           # the catenary built (the irregular line's design included)
+            t1 = time.perf_counter()
+            res = simulate_fast(system)
+            t2 = time.perf_counter()
+            b = best[name]
+            best[name] = [min(b[0], t2 - t0), min(b[1], t2 - t1), min(b[2], res.loop_time_s)]
+    r, i = best["regular"], best["irregular"]
+    print("irregular seed line against the regular one (single run, one core, best of 5):")
+    print(f"  build + solve {i[0]:.3f} s vs {r[0]:.3f} s ({i[0] / r[0]:.2f}x); solve {i[1]:.3f} s vs {r[1]:.3f} s "
+          f"({i[1] / r[1]:.2f}x); time loop {i[2]:.3f} s vs {r[2]:.3f} s ({i[2] / r[2]:.2f}x)")
 
 
 if __name__ == "__main__":

@@ -152,7 +152,7 @@ def apply_overrides(data: dict[str, Any], changes: dict[str, Any], source: str) 
                     if last:
                         node[name] = value
                     else:
-                        if name not in node:
+                        if node.get(name) is None:   # an absent optional mapping: setting a field creates it
                             node[name] = {}
                         node = node[name]
                 else:

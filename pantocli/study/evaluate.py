@@ -110,25 +110,27 @@ class SimulatorEvaluate(Evaluate):
         # run ids follow the order of evaluation; recorded rows are matched by input hash
         self.outputs = outputs_of(self.responses)
 
-    def specs(self, X):
+    def specs(self, X, extra: list[dict[str, Any]] | None = None, meta: list[dict[str, Any]] | None = None):
+        """One run per row of X; ``extra`` and ``meta`` (optional): more overrides per row (a sample's
+        line) and more columns for its row (the line's seed)."""
         from pantocli.study.responses import speeds_of
         from pantocli.study.runner import RunSpec
 
         cfg = self.ctx.study.config
         out = []
-        for x in np.atleast_2d(X):
+        for k, x in enumerate(np.atleast_2d(X)):
             self.counter += 1
             vals = {n: float(v) for n, v in zip(self.factors, x, strict=True)}
-            overrides = {**self.fixed, **{cfg.factor(n).path: v for n, v in vals.items()}}
+            overrides = {**self.fixed, **{cfg.factor(n).path: v for n, v in vals.items()}, **(extra[k] if extra else {})}
             out.append(RunSpec(run_id=f"{self.prefix}-{self.counter:05d}", base=self.ctx.base_dict,
                                overrides=overrides, speeds_km_h=speeds_of(self.responses), solver=cfg.solver,
-                               meta=vals))
+                               meta={**vals, **(meta[k] if meta else {})}))
         return out
 
-    def __call__(self, X, label="points"):
+    def __call__(self, X, label="points", extra=None, meta=None):
         from pantocli.study.responses import add_responses
 
-        specs = self.specs(X)
+        specs = self.specs(X, extra, meta)
         for s in specs:
             self.table.order.setdefault(s.run_id, len(self.table.order))
         known = {str(r["input_hash"]): r for r in self.table.rows.values()}

@@ -292,16 +292,58 @@ class DesignRef(_Frozen):
         return self
 
 
+class WavinessTolerance(_Frozen):
+    """A random contact-wire height irregularity drawn anew for every sample (a flat spectrum in
+    wavenumber over the band, scaled to the rms)."""
+
+    rms_mm: Annotated[float, Field(gt=0, le=100.0)]
+    wavelength_min_m: Annotated[float, Field(gt=0, le=1e4)]
+    wavelength_max_m: Annotated[float, Field(gt=0, le=1e4)]
+
+    @model_validator(mode="after")
+    def _band(self) -> WavinessTolerance:
+        if self.wavelength_max_m <= self.wavelength_min_m:
+            raise ValueError(f"wavelength_max_m: the band must be [min, max] with max > min (given "
+                             f"{self.wavelength_min_m:g} - {self.wavelength_max_m:g} m)")
+        return self
+
+
+class LineTolerances(_Frozen):
+    """Installation tolerances of the line: every sample is a different line, drawn from its own
+    seed (recorded in its row as line_seed)."""
+
+    dropper_length_sd_mm: Annotated[float, Field(gt=0, le=1000.0)] | None = Field(
+        default=None, description="Standard deviation of each dropper's length error [mm] (normal).")
+    waviness: WavinessTolerance | None = Field(default=None, description="A random height irregularity.")
+
+    @model_validator(mode="after")
+    def _some(self) -> LineTolerances:
+        if self.dropper_length_sd_mm is None and self.waviness is None:
+            raise ValueError("give dropper_length_sd_mm, waviness or both")
+        return self
+
+
 class UncertaintyStep(_GlobalStep):
     """Monte Carlo or Latin hypercube over tolerances around a design: the spread of each response and
     the probability of failing each EN 50119 check."""
 
     type: Literal["uncertainty"]
     design: DesignRef = Field(default_factory=lambda: DesignRef(original=True))
-    tolerances: list[Tolerance] = Field(min_length=1)
+    tolerances: list[Tolerance] = Field(default_factory=list)
+    line: LineTolerances | None = Field(default=None, description="Installation tolerances of the line: a "
+                                        "different line per sample (needs objective: simulator).")
     samples: Annotated[int, Field(ge=2, le=1_000_000)] = 200
     method: Literal["latin-hypercube", "monte-carlo"] = "latin-hypercube"
     responses: list[str] | None = None
+
+    @model_validator(mode="after")
+    def _something_scatters(self) -> UncertaintyStep:
+        if not self.tolerances and self.line is None:
+            raise ValueError("tolerances: give tolerances of factors, line tolerances (line:), or both")
+        if self.line is not None and self.objective != "simulator":
+            raise ValueError("line: line tolerances draw a different line per sample; they need objective: simulator "
+                             "(a response surface knows one line)")
+        return self
 
 
 class Target(_Frozen):

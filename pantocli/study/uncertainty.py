@@ -1,12 +1,17 @@
 """The ``uncertainty`` step: how a design holds up when its parameters scatter in production.
 
 Around a named design (the original, a DE optimum, a point of a Pareto front, or given values),
-each factor with a tolerance scatters: ``normal: {sd_percent}`` (a normal distribution, its
+the line's installation tolerances (``line:``) draw a different line per sample -- dropper-length
+errors (normal, sd in mm) and a random contact-wire waviness (rms over a wavelength band), each
+sample from its own seed (``SeedSequence(seed).spawn``), recorded in its row as ``line_seed`` --
+and each factor with a tolerance scatters: ``normal: {sd_percent}`` (a normal distribution, its
 standard deviation in % of the design value) or ``uniform: {percent}`` (+/- % of the value).
 Samples by Latin hypercube (``scipy.stats.qmc``, the default: even coverage of each factor's
 distribution) or plain Monte Carlo, seeded. Per response: mean, standard deviation, P5, P50, P95;
 on the FE model also the probability of failing each EN 50119 check (Fm + 3 sigma >= 350 N,
-Fm - 3 sigma <= 0) at every speed run, with a 95 % Wilson interval.
+Fm - 3 sigma <= 0) at every speed run, with a 95 % Wilson interval. A sample whose run failed (a
+design that diverges) counts as failing the check: the probability is an upper bound then, and the
+table says how many of its failures are failed runs.
 
 Writes ``samples.csv`` (inputs and outputs), ``uncertainty.csv``, ``uncertainty.json``, ``runs.csv``.
 """
@@ -36,6 +41,8 @@ class UncertaintyOutcome:
 def draw(center: dict[str, float], tolerances: list[Any], n: int, method: str, seed: int) -> pd.DataFrame:
     """n samples of every factor of ``center``: the toleranced ones scattered, the rest held."""
     d = len(tolerances)
+    if d == 0:
+        return pd.DataFrame({k: np.full(n, float(v)) for k, v in center.items()}, index=range(n))
     if method == "latin-hypercube":
         u = stats.qmc.LatinHypercube(d=d, seed=seed).random(n)
     else:
@@ -48,6 +55,26 @@ def draw(center: dict[str, float], tolerances: list[Any], n: int, method: str, s
         else:
             cols[t.factor] = x0 * (1.0 + t.uniform.percent / 100.0 * (2.0 * u[:, j] - 1.0))
     return pd.DataFrame(cols)
+
+
+def line_seeds(seed: int, n: int) -> list[int]:
+    """One seed per sample for its line, from the study's seed (independent streams)."""
+    return [int(c.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1)) for c in np.random.SeedSequence(seed).spawn(n)]
+
+
+def line_overrides(line: Any, seed: int) -> dict[str, Any]:
+    """The catenary overrides that make sample ``seed``'s line."""
+    out: dict[str, Any] = {}
+    if line.dropper_length_sd_mm is not None:
+        out["catenary.irregularity.droppers.sd_mm"] = line.dropper_length_sd_mm
+        out["catenary.irregularity.droppers.seed"] = seed
+    if line.waviness is not None:
+        w = line.waviness
+        out.update({"catenary.irregularity.random.rms_mm": w.rms_mm,
+                    "catenary.irregularity.random.wavelength_min_m": w.wavelength_min_m,
+                    "catenary.irregularity.random.wavelength_max_m": w.wavelength_max_m,
+                    "catenary.irregularity.random.seed": (seed + 1) % 2**63})
+    return out
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -80,16 +107,16 @@ def en50119_risk(rows: list[dict[str, Any]] | None, speeds: tuple[float, ...]) -
 
     if not rows:
         return []
-    good = [r for r in rows if r.get("status") == "ok"]
+    failed = np.array([r.get("status") != "ok" for r in rows])
     out = []
     for v in speeds:
-        hi = np.array([float(r.get(stat_column("stat_max_contact_force_N", v), np.nan)) for r in good])
-        lo = np.array([float(r.get(stat_column("stat_min_contact_force_N", v), np.nan)) for r in good])
+        hi = np.array([float(r.get(stat_column("stat_max_contact_force_N", v), np.nan)) for r in rows])
+        lo = np.array([float(r.get(stat_column("stat_min_contact_force_N", v), np.nan)) for r in rows])
         for check, fails in (("Fm + 3 sigma >= 350 N", hi >= EN50119_MAX_N), ("Fm - 3 sigma <= 0", lo <= 0.0)):
-            k = int(np.sum(fails))
-            a, b = wilson(k, len(good))
-            out.append({"speed_km_h": v, "check": check, "failures": k, "runs": len(good),
-                        "probability": k / len(good) if good else np.nan, "ci_low": a, "ci_high": b})
+            k = int(np.sum(fails | failed))      # a failed run counts as failing: an upper bound
+            a, b = wilson(k, len(rows))
+            out.append({"speed_km_h": v, "check": check, "failures": k, "of_which_failed_runs": int(failed.sum()),
+                        "runs": len(rows), "probability": k / len(rows), "ci_low": a, "ci_high": b})
     return out
 
 
@@ -149,7 +176,13 @@ def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
     responses = _responses(ctx, step.responses)
     X = draw(center, step.tolerances, step.samples, step.method, cfg.seed)
     ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
-    res = ev(X[names].to_numpy(), label=f"{step.folder}: {len(X)} samples")
+    label_ = f"{step.folder}: {len(X)} samples"
+    if step.line is not None:       # a different line per sample (the simulator: checked by the schema)
+        X["line_seed"] = line_seeds(cfg.seed, len(X))
+        res = ev(X[names].to_numpy(), label=label_, extra=[line_overrides(step.line, int(s)) for s in X["line_seed"]],
+                 meta=[{"line_seed": int(s)} for s in X["line_seed"]])
+    else:
+        res = ev(X[names].to_numpy(), label=label_)
     samples = X.copy()
     for out, v in res.values.items():
         samples[out] = v
@@ -157,7 +190,8 @@ def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
     table = summarise(res.values, res.ok)
     risk = en50119_risk(res.rows, speeds_of(responses))
     info = {"kind": "uncertainty", "design": label, "center": center, "samples": step.samples, "method": step.method,
-            "seed": cfg.seed, "tolerances": [t.model_dump() for t in step.tolerances], "objective": ev.kind,
+            "seed": cfg.seed, "tolerances": [t.model_dump() for t in step.tolerances],
+            "line": step.line.model_dump() if step.line is not None else None, "objective": ev.kind,
             "failed": int((~res.ok).sum()), "en50119": risk}
     out = UncertaintyOutcome(folder=folder, samples=samples, table=table, info=info)
     write_uncertainty(out, folder)
@@ -184,6 +218,14 @@ def report(r, outcome: UncertaintyOutcome, context: dict) -> None:
     i = outcome.info
     tol = ", ".join(f"{t['factor']} " + (f"normal sd {t['normal']['sd_percent']:g} %" if t.get("normal")
                                          else f"uniform +/- {t['uniform']['percent']:g} %") for t in i["tolerances"])
+    line = i.get("line")
+    if line:
+        parts = ([f"dropper lengths sd {line['dropper_length_sd_mm']:g} mm"] if line.get("dropper_length_sd_mm") else [])
+        if line.get("waviness"):
+            w = line["waviness"]
+            parts.append(f"waviness {w['rms_mm']:g} mm rms over {w['wavelength_min_m']:g} - {w['wavelength_max_m']:g} m")
+        tol = ", ".join([*parts, tol]) if tol else ", ".join(parts)
+        tol += " (a different line per sample)"
     r.para(f"Uncertainty of the {i['design']}: {i['samples']} {i['method']} samples ({i['objective']}), {tol}; "
            f"{i['failed']} failed.")
     r.table(outcome.table, "spread of each response")

@@ -325,6 +325,85 @@ CASES.update({
 })
 
 
+# --- real lines: spans as built, local properties, irregularities ---------------------------------
+def _spans(spans, **more):
+    """The tiny run's catenary given span by span (piece file catenary/mine.yaml)."""
+    def edit(c):
+        c.pop("n_spans", None)
+        c.pop("span_length_m", None)
+        c["spans"] = spans
+        c.update(more)
+    return _piece("catenary", edit)
+
+
+def _irregular(irr: dict, csv: str | None = None, name: str = "height.csv"):
+    def files(tmp):
+        if csv is not None:
+            (tmp / name).write_text(csv)
+        run = _run_file(tmp, lambda d: d["catenary"].__setitem__("irregularity", irr))
+        return ["simulate", str(run), "--out", "{out}"]
+    return files
+
+
+SPANS3 = [{"length_m": 60.0}, {"length_m": 60.0}, {"length_m": 60.0}]
+CASES.update({
+    "spans_and_span_length": Case(_spans(SPANS3, span_length_m=60.0),
+                                  ["mine.yaml: span_length_m:", "either spans or span_length_m"]),
+    "spans_count_disagrees": Case(_spans(SPANS3, n_spans=4), ["mine.yaml: n_spans:", "does not match the 3 spans"]),
+    "span_dropper_outside": Case(_spans([{"length_m": 60.0}, {"length_m": 30.0}, {"length_m": 60.0}]),
+                                 ["mine.yaml: spans[1].dropper_positions_m:", "inside the span"]),
+    "first_span_raised": Case(_spans([{"length_m": 60.0, "support_height_m": 0.3}, {"length_m": 60.0}]),
+                              ["mine.yaml: spans[0].support_height_m:", "anchor"]),
+    "span_length_negative": Case(_spans([{"length_m": -60.0}]), ["mine.yaml: spans[0].length_m:"]),
+    "point_mass_outside_line": Case(_sim(_set("catenary.point_masses", [{"position_m": 500.0, "mass_kg": 5.0}])),
+                                    ["run.yaml: catenary.point_masses[0].position_m:", "inside the line"]),
+    "point_mass_stiff_without_length": Case(_sim(_set("catenary.point_masses", [
+        {"position_m": 50.0, "mass_kg": 5.0, "bending_stiffness_Nm2": 1000.0}])),
+        ["run.yaml: catenary.point_masses[0].length_m:"]),
+    "worn_removes_everything": Case(_sim(_set("catenary.worn_sections", [
+        {"from_m": 10.0, "to_m": 20.0, "remaining_area_fraction": 0.0}])),
+        ["run.yaml: catenary.worn_sections[0].remaining_area_fraction:"]),
+    "worn_backwards": Case(_sim(_set("catenary.worn_sections", [
+        {"from_m": 30.0, "to_m": 20.0, "remaining_area_fraction": 0.8}])),
+        ["run.yaml: catenary.worn_sections[0].to_m:", "end after it starts"]),
+    "worn_beyond_line": Case(_sim(_set("catenary.worn_sections", [
+        {"from_m": 150.0, "to_m": 900.0, "remaining_area_fraction": 0.8}])),
+        ["run.yaml: catenary.worn_sections[0].to_m:", "beyond the end"]),
+    "profile_not_increasing": Case(_irregular({"profile_csv": "height.csv"},
+                                              "position_m,deviation_mm\n0,0\n100,1\n90,2\n180,0\n"),
+                                   ["catenary.irregularity.profile.position_m:", "increase strictly", "height.csv"]),
+    "profile_outside_line": Case(_irregular({"profile_csv": "height.csv"}, "position_m,deviation_mm\n20,0\n100,1\n"),
+                                 ["catenary.irregularity.profile:", "cover the whole line"]),
+    "profile_text_in_column": Case(_irregular({"profile_csv": "height.csv"},
+                                              "position_m,deviation_mm\n0,0\n100,lots\n180,0\n"),
+                                   ["height.csv: column 'deviation_mm', row 3"]),
+    "profile_missing_file": Case(_irregular({"profile_csv": "nothere.csv"}), ["nothere.csv: no such file"]),
+    "profile_climbs_out": Case(_irregular({"profile_csv": "../../etc/passwd"}),
+                               ["catenary.irregularity.profile_csv:", "relative path without .."]),
+    "random_seed_not_integer": Case(_irregular({"random": {"rms_mm": 1.0, "wavelength_min_m": 1.0,
+                                                           "wavelength_max_m": 10.0, "seed": 1.5}}),
+                                    ["run.yaml: catenary.irregularity.random.seed:"]),
+    "random_band_backwards": Case(_irregular({"random": {"rms_mm": 1.0, "wavelength_min_m": 10.0,
+                                                         "wavelength_max_m": 1.0, "seed": 1}}),
+                                  ["catenary.irregularity.random.wavelength_max_m:", "max > min"]),
+    "dropper_errors_count": Case(_irregular({"droppers": {"errors_mm": [1.0, 2.0]}}),
+                                 ["catenary.irregularity.droppers.errors_mm:", "one error per dropper"]),
+    "dropper_sd_without_seed": Case(_irregular({"droppers": {"sd_mm": 5.0}}),
+                                    ["catenary.irregularity.droppers.seed:", "needs a seed"]),
+    "elasticity_force_negative": Case(lambda tmp: ["elasticity", str(_run_file(tmp)), "--force-N", "-5",
+                                                   "--out", "{out}"], ["--force-N:"]),
+    "elasticity_outside_line": Case(lambda tmp: ["elasticity", str(_run_file(tmp)), "--from-m", "-10",
+                                                 "--to-m", "900", "--out", "{out}"], ["--from-m:", "--to-m:"]),
+    "elasticity_step_nan": Case(lambda tmp: ["elasticity", str(_run_file(tmp)), "--step-m", "nan",
+                                             "--out", "{out}"], ["--step-m:"]),
+    "line_tolerances_on_a_surface": Case(_global({"type": "uncertainty", "name": "u", "objective": "surface",
+                                                  "surface": "fit", "line": {"dropper_length_sd_mm": 5.0}}),
+                                         ["steps[0]", "need objective: simulator"]),
+    "line_tolerances_empty": Case(_global({"type": "uncertainty", "name": "u", "line": {}}),
+                                  ["steps[0].line:", "dropper_length_sd_mm"]),
+})
+
+
 @pytest.mark.parametrize("name", list(CASES))
 def test_bad_input_is_refused_up_front(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
