@@ -12,8 +12,11 @@ Steps (:func:`prepare_record`, :func:`align`, :func:`compare`):
    model's force (both filtered, mean removed, on one grid of 0.05 m) and the normalised
    cross-correlation is maximised within half a span of the starting guess (its own positions, or
    for a record in time only, the placement that centres it on the window); the peak is refined
-   to a parabola's vertex. The force repeats span by span, so only the offset within a span is
-   identifiable; the guess chooses the span. It is reported, and can be given instead.
+   to a parabola's vertex. On a uniform line the force repeats span by span, so only the offset
+   within a span is identifiable and the guess chooses the span. A line that repeats nothing
+   (spans of their own, point masses, worn wire, irregularities: :func:`periodic`) is searched
+   over its whole length, so the offset is found absolutely. It is reported, and can be given
+   instead.
 3. The same statistics over the window (placed by position, in the model's coordinates) for the
    record and the model; differences, relative differences and tolerances; power spectral
    densities (Welch) of both over the window; histograms.
@@ -75,10 +78,16 @@ def filter_record(rec: Record, cutoff_Hz: float, order: int) -> NDArray[np.float
     return out
 
 
+def periodic(config) -> bool:
+    """True when the line repeats span by span (a uniform line as designed): its force does too."""
+    cat = config.catenary
+    return cat.uniform_mesh and cat.irregularity is None
+
+
 def align(model_x: NDArray, model_f: NDArray, rec_x: NDArray, rec_f: NDArray, span_m: float,
           guess_m: float) -> tuple[float, float]:
-    """The offset d (model position = record position + d) within half a span of ``guess_m`` that
-    maximises the normalised cross-correlation of the two filtered forces; and its correlation.
+    """The offset d (model position = record position + d) within ``span_m / 2`` of ``guess_m``
+    that maximises the normalised cross-correlation of the two filtered forces; and its correlation.
 
     A search on a lattice of ``GRID_M`` (both signals interpolated onto it), then the maximum of the
     correlation of the record's own samples with the model interpolated at their shifted positions,
@@ -193,8 +202,13 @@ def compare(config, outcome, rec: Record, tolerances: dict[str, float], offset_m
         length = rec.position_m[-1] - rec.position_m[0]
         guess = 0.0 if rec.has_position else (a + b) / 2 - (rec.position_m[0] + length / 2)
         settle = mx >= mx[0] + span            # leave the model's first span (the start-up) out of the match
+        # a line that repeats nothing: search every placement over the line (the offset is absolute)
+        reach = span if periodic(config) else 2.0 * config.catenary.length_m
+        if not periodic(config):
+            notes.append("the line repeats nothing span by span: the offset was searched over the whole line "
+                         "(absolute, not only within a span)")
         try:
-            offset, corr = align(mx[settle], mf[settle], rec.position_m, rf, span, guess)
+            offset, corr = align(mx[settle], mf[settle], rec.position_m, rf, reach, guess)
         except ConfigError as exc:
             raise ConfigError(f"{rec.source}: {exc}") from None
         source = "estimated by cross-correlation"

@@ -192,3 +192,27 @@ def test_malformed_measured_file(name, tmp_path):
 
 def test_at_least_fifteen_malformed_files():
     assert len(MALFORMED) >= 15
+
+
+def test_offset_on_an_irregular_line_is_found_absolutely(tmp_path):
+    """A record of an irregular line (a random waviness and dropper errors), its positions shifted by
+    1.45 spans: on a line that repeats nothing the offset is searched over the whole line, so it comes
+    back absolutely (within one element), where a periodic line could only give it within a span."""
+    irr = {"catenary.irregularity": {"random": {"rms_mm": 3.0, "wavelength_min_m": 2.0, "wavelength_max_m": 15.0,
+                                                "seed": 9}, "droppers": {"sd_mm": 5.0, "seed": 4}}}
+    cfg = load_config(DATA / "tiny.yaml", {**RUN, **irr})
+    sp = simulate(cfg).speeds[0]
+    offset = 87.3                                              # 1.455 spans of 60 m
+    rng = np.random.default_rng(3)
+    f = sp.result.contact_force_N[:, 0]
+    df = pd.DataFrame({"time_s": sp.result.t_s, "position_m": sp.result.position_m[:, 0] - offset,
+                       "contact_force_N": f + 0.02 * np.mean(f) * rng.standard_normal(len(f))})
+    rec = _write(tmp_path / "measured.csv", df, {"speed_km_h": 250, "sampling_Hz": 500})
+    extra = {"catenary.irregularity": {"random": {"rms_mm": 3.0, "wavelength_min_m": 2.0, "wavelength_max_m": 15.0,
+                                                  "seed": 9}, "droppers": {"sd_mm": 5.0, "seed": 4}}}
+    res = CliRunner().invoke(main, ["compare", str(_run_file(tmp_path, extra)), str(rec), "--out", str(tmp_path / "o"),
+                                    "--quiet"])
+    assert res.exit_code == 0, res.output
+    out = json.loads((tmp_path / "o" / "comparison.json").read_text())
+    assert abs(out["offset_m"] - offset) <= 0.5, out["offset_m"]
+    assert any("repeats nothing" in n for n in out["notes"])

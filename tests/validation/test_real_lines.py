@@ -291,3 +291,45 @@ def test_profile_csv_is_read_relative_to_the_run_file(tmp_path):
     prof = cfg.catenary.irregularity.profile
     assert prof.position_m == [0.0, 100.0, 200.0] and prof.deviation_mm == [0.0, 2.0, 0.0]
     assert prof.source.endswith("height.csv")
+
+
+def test_tolerance_study_draws_a_line_per_sample(tmp_path):
+    """The uncertainty step's line tolerances: every sample its own line (its seed in the row, the
+    results different), the same study seed the same lines, and a failed sample counted as
+    failing EN 50119 in the probability (an upper bound)."""
+    from pantocli.study import uncertainty
+    from pantocli.study.load import load_study
+    from pantocli.study.runner import Runner
+    from pantocli.study.steps import StudyContext
+
+    (tmp_path / "tiny.yaml").write_text((DATA / "tiny.yaml").read_text())
+    study = {"name": "tol", "base_config": "tiny.yaml", "seed": 5,
+             "factors": [{"name": "M1", "path": "pantograph.masses_kg[0]", "percent": 10}],
+             "responses": [{"name": "sigma", "statistic": "std_contact_force_N", "speed_km_h": 250.0}],
+             "steps": [{"type": "uncertainty", "name": "lines", "samples": 4, "method": "monte-carlo",
+                        "line": {"dropper_length_sd_mm": 5.0,
+                                 "waviness": {"rms_mm": 1.5, "wavelength_min_m": 1.0, "wavelength_max_m": 10.0}}}]}
+    p = tmp_path / "tol.yaml"
+    p.write_text(yaml.safe_dump(study))
+
+    def run(out):
+        ctx = StudyContext(study=load_study(p), out=tmp_path / out, runner=Runner(jobs=1, quiet=True))
+        return uncertainty.run(ctx, ctx.study.config.steps[0])
+
+    a, b = run("a"), run("b")
+    seeds = a.samples["line_seed"].tolist()
+    assert len(set(seeds)) == 4 and seeds == b.samples["line_seed"].tolist()
+    assert a.samples["sigma"].nunique() == 4
+    assert np.array_equal(a.samples["sigma"].to_numpy(), b.samples["sigma"].to_numpy())
+    import pandas as pd
+
+    runs = pd.read_csv(tmp_path / "a" / "lines" / "runs.csv")
+    assert runs["line_seed"].tolist() == seeds
+    assert (runs["catenary.irregularity.droppers.seed"] == runs["line_seed"]).all()
+    # a failed run counts as failing each check
+    rows = [dict(r) for r in runs.to_dict("records")]
+    rows[0]["status"] = "failed"
+    risk = uncertainty.en50119_risk(rows, (250.0,))
+    ok_fail = [uncertainty.en50119_risk(rows[1:], (250.0,))[i]["failures"] for i in range(2)]
+    assert [r["failures"] for r in risk] == [k + 1 for k in ok_fail]
+    assert all(r["of_which_failed_runs"] == 1 and r["runs"] == 4 for r in risk)
