@@ -124,6 +124,54 @@ class SpanConfig(_Frozen):
         "is the anchor).")
 
 
+class StitchWireConfig(_Frozen):
+    """A stitch wire at each intermediate support: a tensioned wire clamped to the messenger at
+    equal distances either side of the support, carrying the stitch droppers (which hold the
+    contact wire near the support and even out the elasticity there)."""
+
+    length_m: _within(0, 100.0) = Field(description="Length between its two clamps on the messenger [m] "
+                                        "(typically 14 - 18 m), centred on the support.")
+    tension_N: _within(0, 1e5) = Field(description="Tension [N] (typically 2 - 3.5 kN).")
+    line_density_kg_m: _within(0, 10.0) = Field(description="Mass per length [kg/m].")
+    bending_stiffness_Nm2: _within(0, 1e5, strict_lo=False) | None = Field(
+        default=None, description="Bending stiffness EI [N m^2] (a stranded wire: small); or give E and area; "
+        "default 0.")
+    youngs_modulus_Pa: _within(0, 1e13) | None = Field(default=None, description="Young's modulus E [Pa] (with "
+                                                        "area_m2: a solid round section).")
+    area_m2: _within(0, 1e-2) | None = Field(default=None, description="Cross-section area [m^2].")
+    dropper_positions_m: list[_within(None, 50.0)] = Field(
+        min_length=1, max_length=20, description="Stitch droppers' positions from the support [m] (- before it, "
+        "+ after it), increasing, strictly inside the stitch wire.")
+    supports: list[Annotated[int, Field(ge=1)]] | None = Field(
+        default=None, description="Which supports are stitched, counted from the first anchor (0) (default: every "
+        "intermediate support).")
+
+    @property
+    def EI_Nm2(self) -> float:
+        """Bending stiffness [N m^2]."""
+        if self.bending_stiffness_Nm2 is not None:
+            return self.bending_stiffness_Nm2
+        if self.youngs_modulus_Pa is not None and self.area_m2 is not None:
+            return self.youngs_modulus_Pa * self.area_m2**2 / (4 * math.pi)
+        return 0.0
+
+    @model_validator(mode="after")
+    def _droppers_on_it(self) -> StitchWireConfig:
+        if self.bending_stiffness_Nm2 is not None and self.youngs_modulus_Pa is not None:
+            raise ValueError("give either bending_stiffness_Nm2 or youngs_modulus_Pa (with area_m2), not both")
+        if (self.youngs_modulus_Pa is None) != (self.area_m2 is None):
+            raise ValueError("youngs_modulus_Pa and area_m2 go together")
+        pos, half = self.dropper_positions_m, self.length_m / 2
+        if any(b <= a for a, b in itertools.pairwise(pos)):
+            raise ValueError(f"dropper_positions_m: stitch droppers must increase strictly (given {pos})")
+        bad = [p for p in pos if not -half < p < half] + [p for p in pos if p == 0.0]
+        if bad:
+            raise ValueError(f"dropper_positions_m: the stitch dropper at {bad[0]:g} m lies behind the stitch wire's end "
+                             f"(its clamps are at +/- {half:g} m from the support) or at the support itself; allowed "
+                             f"strictly between -{half:g} and {half:g} m, not 0")
+        return self
+
+
 class PointMassConfig(_Frozen):
     """A concentrated mass on the contact wire (a section insulator, a clamp, a feeder connection)."""
 
@@ -263,6 +311,8 @@ class CatenaryConfig(_Frozen):
                                                         "mid-span [m] (parabolic profile through the droppers).")
     stagger_m: _within(0, 2.0, strict_lo=False) = Field(default=0.0, description="Lateral stagger at supports, "
                                                         "alternating +/- [m].")
+    stitch_wire: StitchWireConfig | None = Field(default=None, description="A stitch wire at the (chosen) "
+                                                 "intermediate supports: a stitched catenary.")
     point_masses: list[PointMassConfig] = Field(default_factory=list, max_length=10_000,
                                                 description="Concentrated masses on the contact wire.")
     worn_sections: list[WornSectionConfig] = Field(default_factory=list, max_length=10_000,
@@ -317,8 +367,22 @@ class CatenaryConfig(_Frozen):
             if x[0] > 0.0 or x[-1] < L:
                 problems.append(f"irregularity.profile: {ir.profile.source} covers {x[0]:g} - {x[-1]:g} m; it must "
                                 f"cover the whole line, 0 - {L:g} m")
+        st = self.stitch_wire
+        if st is not None:
+            sup = self.support_positions_m
+            chosen = st.supports if st.supports is not None else list(range(1, len(sup) - 1))
+            for k in chosen:
+                if k >= len(sup) - 1:
+                    problems.append(f"stitch_wire.supports: {k} is not an intermediate support (1 - {len(sup) - 2})")
+                    continue
+                before, after = sup[k] - sup[k - 1], sup[k + 1] - sup[k]
+                if st.length_m / 2 >= min(before, after):
+                    problems.append(f"stitch_wire.length_m: {st.length_m:g} m is longer than the gap it spans at support "
+                                    f"{k} ({sup[k]:g} m): its clamps must lie inside the spans either side (at most "
+                                    f"{2 * min(before, after):g} m, less than twice the shorter span)")
+                    break
         if ir is not None and ir.droppers is not None and ir.droppers.errors_mm is not None:
-            nd = sum(len(row[1]) for row in self.span_table())
+            nd = sum(len(row[1]) for row in self.span_table()) + self.n_stitch_droppers
             if len(ir.droppers.errors_mm) != nd:
                 problems.append(f"irregularity.droppers.errors_mm: one error per dropper of the line ({nd}), given "
                                 f"{len(ir.droppers.errors_mm)}")
@@ -354,6 +418,18 @@ class CatenaryConfig(_Frozen):
             return self.n_spans * self.span_length_m
         return self.support_positions_m[-1]
 
+    def stitched_supports(self) -> list[int]:
+        """The supports (0: the first anchor) that carry a stitch wire."""
+        if self.stitch_wire is None:
+            return []
+        n = len(self.support_positions_m)
+        chosen = self.stitch_wire.supports if self.stitch_wire.supports is not None else range(1, n - 1)
+        return [k for k in chosen if 1 <= k < n - 1]
+
+    @property
+    def n_stitch_droppers(self) -> int:
+        return len(self.stitched_supports()) * (len(self.stitch_wire.dropper_positions_m) if self.stitch_wire else 0)
+
     def key_points_m(self, local: bool = True) -> list[float]:
         """Every position the mesh makes a node at, increasing [m]: supports and droppers, and with
         ``local`` the point masses (and their parts' ends) and the ends of worn stretches. Points
@@ -362,6 +438,11 @@ class CatenaryConfig(_Frozen):
         for x0, (_, pos, _, _, _) in zip(self.support_positions_m, self.span_table(), strict=False):
             pts += [x0, *(x0 + d for d in pos)]
         pts.append(self.length_m)
+        if local and self.stitch_wire is not None:    # clamps and stitch droppers are nodes
+            sup = self.support_positions_m
+            for k in self.stitched_supports():
+                half = self.stitch_wire.length_m / 2
+                pts += [sup[k] - half, sup[k] + half, *(sup[k] + p for p in self.stitch_wire.dropper_positions_m)]
         if local:
             for pm in self.point_masses:
                 pts += [pm.position_m] + ([pm.position_m - pm.length_m / 2, pm.position_m + pm.length_m / 2]
@@ -378,7 +459,7 @@ class CatenaryConfig(_Frozen):
     def uniform_mesh(self) -> bool:
         """True for the uniform form with no point masses or worn stretches: one span's mesh repeated
         (an irregularity changes no node)."""
-        return self.spans is None and not self.point_masses and not self.worn_sections
+        return self.spans is None and not self.point_masses and not self.worn_sections and self.stitch_wire is None
 
 
 class AerodynamicConfig(_Frozen):

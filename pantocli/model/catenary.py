@@ -36,6 +36,7 @@ from pantocli.model.line import (
     deviation,
     messenger_reference_m,
     point_mass_nodes,
+    stitches,
     target_profile,
 )
 
@@ -49,6 +50,11 @@ def _assemble_wire(mesh: Mesh, EI: float, T: float, mu: float, g: float, offset:
     i = np.arange(len(h))
     dofs = np.stack([DOF_PER_NODE * i + offset, DOF_PER_NODE * i + offset + 1,
                      DOF_PER_NODE * (i + 1) + offset, DOF_PER_NODE * (i + 1) + offset + 1], axis=1)
+    return _assemble_elements(h, dofs, EI, T, mu, g, n_dof)
+
+
+def _assemble_elements(h, dofs, EI, T, mu, g, n_dof):
+    """COO triplets of beam elements of lengths ``h`` on the global unknowns ``dofs`` (n_el, 4)."""
     rows = np.repeat(dofs, 4, axis=1).ravel()
     cols = np.tile(dofs, (1, 4)).ravel()
     ke = beam.stiffness(h, EI, T).ravel()
@@ -82,6 +88,13 @@ class CatenaryModel:
     u_static: NDArray[np.float64]      # static state of the catenary alone (n,)
     target_contact_m: NDArray[np.float64]  # designed contact-wire height at every node [m]
     deviation: Deviation | None = None     # the built line's departures from its design (None: as designed)
+    n_stitch: int = 0                      # unknowns of stitch wires (after the nodes': the matrices are not banded)
+    stitch_node: NDArray[np.int64] | None = None   # (n_stitch,) the node each stitch-wire unknown sits at
+
+    @property
+    def banded(self) -> bool:
+        """True when every matrix has half-bandwidth 5 (no stitch wire): the fast solver's form."""
+        return self.n_stitch == 0
 
     def gap_m(self, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
         """Offset of the wire's running surface in the contact gap at x [m] (0 for a line as designed)."""
@@ -103,8 +116,27 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     g = run.gravity_m_s2
     mesh = build_mesh(cat, run.element_length_m)
     nn = mesh.n_nodes
-    n_dof = DOF_PER_NODE * nn
     cw, mw = cat.contact_wire, cat.messenger_wire
+    # stitch wires: their unknowns after the nodes' (a clamp's height is the messenger's there;
+    # each node of the wire has its own slope, its inner nodes their own heights)
+    st_list = stitches(cat, mesh)
+    st_dofs, st_h, st_rows, st_node = [], [], 0, []
+    n_node_dof = DOF_PER_NODE * nn
+    stitch_height: dict[int, int] = {}
+    for s_ in st_list:
+        nodes = np.arange(s_.first_node, s_.last_node + 1)
+        m = len(nodes)
+        heights = np.concatenate([[DOF_PER_NODE * s_.first_node + WM],
+                                  n_node_dof + st_rows + np.arange(m - 2),
+                                  [DOF_PER_NODE * s_.last_node + WM]])
+        slopes = n_node_dof + st_rows + (m - 2) + np.arange(m)
+        st_node += [*nodes[1:-1], *nodes]
+        st_rows += 2 * m - 2
+        for nd_, hd in zip(nodes, heights, strict=True):
+            stitch_height[int(nd_)] = int(hd)
+        st_dofs.append(np.stack([heights[:-1], slopes[:-1], heights[1:], slopes[1:]], axis=1))
+        st_h.append(np.diff(mesh.x_m[nodes]))
+    n_dof = n_node_dof + st_rows
 
     if cat.point_masses or cat.worn_sections:
         EI_c, mu_c = contact_wire_properties(cat, mesh.x_m)
@@ -113,12 +145,23 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     rc, cc, kc, mc, fc = _assemble_wire(mesh, EI_c, cw.tension_N, mu_c, g, WC, n_dof)
     rm, cm, km, mm, fm = _assemble_wire(mesh, mw.EI_Nm2, mw.tension_N, mw.line_density_kg_m, g, WM, n_dof)
     inner = mesh.support_nodes[1:-1]
-    ndrop = len(mesh.dropper_nodes)
-    dc_g = DOF_PER_NODE * mesh.dropper_nodes + WC
-    dm_g = DOF_PER_NODE * mesh.dropper_nodes + WM
+    st_drop = np.concatenate([s_.dropper_nodes for s_ in st_list]).astype(np.int64) if st_list else \
+        np.zeros(0, dtype=np.int64)
+    drop_nodes = np.concatenate([mesh.dropper_nodes, st_drop])      # the stitch droppers after the others
+    ndrop = len(drop_nodes)
+    dc_g = DOF_PER_NODE * drop_nodes + WC
+    dm_g = np.concatenate([DOF_PER_NODE * mesh.dropper_nodes + WM,
+                           np.array([stitch_height[int(k)] for k in st_drop], dtype=np.int64)])
     sc_g = DOF_PER_NODE * inner + WC
     sm_g = DOF_PER_NODE * inner + WM
 
+    if st_list:
+        sw = cat.stitch_wire
+        rs, cs_, ks, ms, fs = _assemble_elements(np.concatenate(st_h), np.concatenate(st_dofs), sw.EI_Nm2,
+                                                 sw.tension_N, sw.line_density_kg_m, g, n_dof)
+        rm, cm, km, mm = (np.concatenate([rm, rs]), np.concatenate([cm, cs_]), np.concatenate([km, ks]),
+                          np.concatenate([mm, ms]))
+        fm = fm + fs            # the stitch wires hang from the messenger: solved with it
     K_cw = sp.coo_matrix((kc, (rc, cc)), shape=(n_dof, n_dof)).tocsr()
     K_mw = sp.coo_matrix((km, (rm, cm)), shape=(n_dof, n_dof)).tocsr()
     sa = cat.steady_arm
@@ -129,19 +172,29 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
                               DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WM])
     target = target_profile(cat, mesh.x_m)
     hold_supports = sa.hold == "design_height"
-    dev = deviation(cat, mesh, np.concatenate([mesh.dropper_nodes] + ([inner] if hold_supports else [])))
+    dev = deviation(cat, mesh, np.concatenate([drop_nodes] + ([inner] if hold_supports else [])), ndrop)
     held_target = target.copy()
     if dev is not None:   # what the held points carry of the built line's deviation: into the design
         held_nodes = np.searchsorted(mesh.x_m, dev.held_x_m)
         held_target[held_nodes] += dev.held_m
+    # the upper end of each dropper at zero displacement: the messenger's straight line between its
+    # supports, or for a stitch dropper the stitch wire's chord between its clamps on that line
     msg_ref = messenger_reference_m(cat, mesh.x_m[mesh.dropper_nodes])
+    if st_list:
+        chord = []
+        for s_ in st_list:
+            xa, xb = mesh.x_m[s_.first_node], mesh.x_m[s_.last_node]
+            ya, yb = messenger_reference_m(cat, np.array([xa, xb]))
+            chord.append(ya + (yb - ya) * (mesh.x_m[s_.dropper_nodes] - xa) / (xb - xa))
+        msg_ref = np.concatenate([msg_ref, *chord])
     # the steady-arm spring's force at zero displacement: it is unstretched at the wire's design
     # height at the support (the held one with hold: design_height), so k h there
     sa_rest = sa.stiffness_N_m * (held_target if hold_supports else target)[inner]
     pm_nodes, pm_kg = point_mass_nodes(cat, mesh)
 
     contact_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WC, DOF_PER_NODE * np.arange(nn) + TC])
-    mess_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WM, DOF_PER_NODE * np.arange(nn) + TM])
+    mess_dofs = np.concatenate([DOF_PER_NODE * np.arange(nn) + WM, DOF_PER_NODE * np.arange(nn) + TM,
+                                np.arange(n_node_dof, n_dof)])   # the stitch wires with the messenger
 
     held = np.concatenate([dc_g, DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WC] + ([sc_g] if hold_supports else []))
     free_c = np.setdiff1d(contact_dofs, held)
@@ -194,7 +247,7 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
 
     bad = np.flatnonzero(f_drop <= 0)
     if len(bad):
-        x_bad = mesh.x_m[mesh.dropper_nodes[bad]]
+        x_bad = mesh.x_m[drop_nodes[bad]]
         raise ModelError(f"the pre-sag design puts {len(bad)} dropper(s) in compression (first at x = "
                          f"{x_bad[0]:.2f} m, force {f_drop[bad[0]]:.1f} N) with presag_m = {cat.presag_m:g} m; "
                          f"reduce presag_m or move the droppers", field="catenary.presag_m")
@@ -239,5 +292,5 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
         mesh=mesh, free=free, gmap=gmap, M=M, K=K, K0=K0, C=C, f=f,
         dropper_m=gmap[dm_g], dropper_c=gmap[dc_g], dropper_e0_m=e0, dropper_k_N_m=kd,
         dropper_force_N=f_drop, support_c=support_c, u_static=u_static, target_contact_m=held_target,
-        deviation=dev,
+        deviation=dev, n_stitch=st_rows, stitch_node=np.array(st_node, dtype=np.int64),
     )

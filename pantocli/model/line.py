@@ -150,6 +150,30 @@ def point_mass_nodes(cat: CatenaryConfig, mesh: Mesh) -> tuple[NDArray[np.int64]
     return _nodes_at(mesh.x_m, where), np.array([pm.mass_kg for pm in cat.point_masses])
 
 
+@dataclass(frozen=True)
+class Stitch:
+    """One stitch wire on the mesh: its clamp nodes on the messenger, its nodes, its droppers."""
+
+    support: int                        # the stitched support (0: the first anchor)
+    first_node: int                     # clamp before the support
+    last_node: int                      # clamp after it
+    dropper_nodes: NDArray[np.int64]    # nodes of its stitch droppers
+
+
+def stitches(cat: CatenaryConfig, mesh: Mesh) -> list[Stitch]:
+    """The stitch wires of a stitched catenary on its mesh (empty without one)."""
+    st = cat.stitch_wire
+    if st is None:
+        return []
+    sup = np.array(cat.support_positions_m)
+    out = []
+    for k in cat.stitched_supports():
+        ends = _nodes_at(mesh.x_m, np.array([sup[k] - st.length_m / 2, sup[k] + st.length_m / 2]))
+        out.append(Stitch(support=k, first_node=int(ends[0]), last_node=int(ends[1]),
+                          dropper_nodes=_nodes_at(mesh.x_m, sup[k] + np.array(st.dropper_positions_m))))
+    return out
+
+
 # ------------------------------------------------------------------------------------------------
 # departures from the design
 
@@ -244,13 +268,13 @@ class Deviation:
         return np.where((x >= 0.0) & (x <= self.length_m), self.deviation_m(x) - held, 0.0)
 
 
-def deviation(cat: CatenaryConfig, mesh: Mesh, held_nodes: NDArray[np.int64]) -> Deviation | None:
+def deviation(cat: CatenaryConfig, mesh: Mesh, held_nodes: NDArray[np.int64], nd: int) -> Deviation | None:
     """The line's :class:`Deviation` (None for a line built to its design). ``held_nodes`` are the
-    nodes where the static design holds the contact wire (droppers, held supports)."""
+    nodes where the static design holds the contact wire (droppers, held supports); ``nd`` the
+    number of droppers (stitch droppers included, after the others)."""
     ir = cat.irregularity
     if ir is None:
         return None
-    nd = len(mesh.dropper_nodes)
     if ir.droppers is None:
         errors = np.zeros(nd)
     elif ir.droppers.errors_mm is not None:

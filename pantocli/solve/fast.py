@@ -29,6 +29,7 @@ from pantocli.model.system import System
 from pantocli.solve import kernels as kn
 from pantocli.solve.common import MAX_ACTIVE_SET_ITERATIONS, Integrator, SimulationResult, static_state, time_grid
 from pantocli.solve.simd import LaneWidth
+from pantocli.solve.sparse import simulate_sparse
 
 BW = kn.BAND
 _ONE = LaneWidth(1)
@@ -171,6 +172,14 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     """
     if not systems:
         return []
+    if not all(s.cat.banded for s in systems):      # a stitched catenary: the sparse-LU form, lane by lane
+        out_s: list[SimulationResult | ConvergenceError] = []
+        for s in systems:
+            try:
+                out_s.append(simulate_sparse(s))
+            except ConvergenceError as exc:
+                out_s.append(exc)
+        return out_s
     _check_compatible(systems)
     run = systems[0].config.run
     it = Integrator.from_run(run.integrator, run.hht_alpha, run.time_step_s)
