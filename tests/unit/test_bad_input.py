@@ -399,6 +399,15 @@ CASES.update({
     "line_tolerances_on_a_surface": Case(_global({"type": "uncertainty", "name": "u", "objective": "surface",
                                                   "surface": "fit", "line": {"dropper_length_sd_mm": 5.0}}),
                                          ["steps[0]", "need objective: simulator"]),
+    "stitch_wire_longer_than_gap": Case(_sim(_set("catenary.stitch_wire", {
+        "length_m": 130.0, "tension_N": 3000.0, "line_density_kg_m": 0.3, "dropper_positions_m": [-3.0, 3.0]})),
+        ["run.yaml: catenary.stitch_wire.length_m:", "longer than the gap it spans"]),
+    "stitch_dropper_behind_its_end": Case(_sim(_set("catenary.stitch_wire", {
+        "length_m": 14.0, "tension_N": 3000.0, "line_density_kg_m": 0.3, "dropper_positions_m": [-3.0, 8.0]})),
+        ["run.yaml: catenary.stitch_wire.dropper_positions_m:", "behind the stitch wire's end"]),
+    "stitch_on_an_anchor": Case(_sim(_set("catenary.stitch_wire", {
+        "length_m": 14.0, "tension_N": 3000.0, "line_density_kg_m": 0.3, "dropper_positions_m": [-3.0, 3.0],
+        "supports": [3]})), ["run.yaml: catenary.stitch_wire.supports:", "not an intermediate support"]),
     "line_tolerances_empty": Case(_global({"type": "uncertainty", "name": "u", "line": {}}),
                                   ["steps[0].line:", "dropper_length_sd_mm"]),
 })

@@ -333,3 +333,89 @@ def test_tolerance_study_draws_a_line_per_sample(tmp_path):
     ok_fail = [uncertainty.en50119_risk(rows[1:], (250.0,))[i]["failures"] for i in range(2)]
     assert [r["failures"] for r in risk] == [k + 1 for k in ok_fail]
     assert all(r["of_which_failed_runs"] == 1 and r["runs"] == 4 for r in risk)
+
+
+STITCH = {"length_m": 14.0, "tension_N": 2800.0, "line_density_kg_m": 0.31, "dropper_positions_m": [-4.0, 4.0]}
+
+
+def test_stitched_line_static_design_is_exact():
+    cfg = _tiny(stitch_wire=STITCH)
+    m = build_catenary(cfg.catenary, cfg.run)
+    assert m.n_stitch > 0 and not m.banded
+    assert len(m.dropper_m) == 27 + 2 * 2                       # two stitched supports, two stitch droppers each
+    nodes = np.array([np.flatnonzero(m.gmap == i)[0] // DOF_PER_NODE for i in m.dropper_c])
+    assert np.max(np.abs(m.u_static[m.dropper_c] - m.target_contact_m[nodes])) < 1e-9
+    assert np.all(m.dropper_force_N > 0)
+
+
+def _stitch_sag_error(h_m: float) -> float:
+    """The stitch wire's static deflection below the chord between its clamps, at its droppers,
+    against a string's: F_k at x_k and its weight, delta(x) = sum_k F_k G(x, x_k) + mu g x' (a - x') / (2 T)."""
+    st = {**STITCH, "bending_stiffness_Nm2": 0.0}
+    cfg = _tiny(stitch_wire=st, dropper_line_density_kg_m=0.0, messenger_clamp_mass_kg=0.0)
+    cfg = cfg.updated({"run.element_length_m": h_m})
+    m = build_catenary(cfg.catenary, cfg.run)
+    sup = cfg.catenary.support_positions_m[1]
+    xa, xb = sup - 7.0, sup + 7.0
+    a = xb - xa
+    ua, ub = (m.u_static[m.gmap[DOF_PER_NODE * int(np.argmin(np.abs(m.mesh.x_m - x))) + 2]] for x in (xa, xb))
+    xs = sup + np.array(st["dropper_positions_m"])
+    F = m.dropper_force_N[27:29]                                 # the first stitch wire's droppers
+    us = m.u_static[m.dropper_m[27:29]]
+    chord = ua + (ub - ua) * (xs - xa) / a
+    T, g = st["tension_N"], cfg.run.gravity_m_s2
+
+    def G(x, xi):
+        x, xi = x - xa, xi - xa
+        return np.where(x <= xi, x * (a - xi), xi * (a - x)) / (T * a)
+
+    expect = np.array([sum(F[k] * G(x, xs[k]) for k in range(2)) for x in xs]) \
+        + st["line_density_kg_m"] * g * (xs - xa) * (xb - xs) / (2 * T)
+    return float(np.max(np.abs((chord - us) - expect) / expect))
+
+
+def test_stitch_wire_hangs_as_a_string():
+    """Known answer: the stitch wire (EI = 0) between its clamps sags below their chord as a string
+    of its tension under its weight and the stitch droppers' forces. As for the elasticity test,
+    the C1 Hermite element cannot follow the string's kinks at the droppers: an error first order in
+    h (below 2 % at h = 1 m, halving with h)."""
+    coarse, fine = _stitch_sag_error(1.0), _stitch_sag_error(0.5)
+    assert coarse < 0.02
+    assert fine < coarse and coarse / fine == pytest.approx(2.0, rel=0.15)
+
+
+def test_renumbered_band_solver_agrees_with_reference_and_fast():
+    """The stitched line through the renumbered-band solver against the reference solver (1e-6
+    relative: the same equations, round-off apart), and the method itself on a banded line against
+    the compiled fast solver (1e-9)."""
+    from pantocli.solve.sparse import simulate_sparse
+
+    cfg = _tiny(stitch_wire=STITCH)
+    fast, ref = simulate(cfg, solver="fast"), simulate(cfg, solver="reference")
+    Ff, Fr = fast.speeds[0].result.contact_force_N, ref.speeds[0].result.contact_force_N
+    assert fast.speeds[0].result.solver == "fast (renumbered band)"
+    assert np.max(np.abs(Ff - Fr)) <= 1e-6 * np.max(np.abs(Fr))
+    plain = _tiny()
+    system = build_system(plain, plain.run.speeds_km_h[0])
+    a = simulate_batch([system])[0].contact_force_N
+    b = simulate_sparse(system).contact_force_N
+    assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(a))
+
+
+def test_stitch_wire_evens_out_the_elasticity():
+    """Its purpose: the droppers next to the support hang from the stitch wire instead of the
+    messenger near its support point, so the contact wire is carried elastically there; the
+    elasticity near the support rises towards mid-span's and the uniformity
+    u = (max - min)/(max + min) of the span falls. The EN 50318 line, its first and last droppers
+    (5 m from the supports) hung from a 14 m stitch wire instead, at 1 m steps."""
+    cfg = load_config(CONFIGS / "en50318.yaml")
+    drops = cfg.catenary.dropper_positions_m
+    stitched = cfg.updated({"catenary.dropper_positions_m": drops[1:-1],
+                            "catenary.stitch_wire": {**STITCH, "dropper_positions_m": [-5.0, 5.0]}})
+    sup = np.array(cfg.catenary.support_positions_m)
+    x = np.arange(sup[4], sup[5] + 1e-9, 1.0)
+    plain = elasticity(build_catenary(cfg.catenary, cfg.run), sup, x, 50.0)
+    st = elasticity(build_catenary(stitched.catenary, stitched.run), sup, x, 50.0)
+    near = np.abs(x - sup[4]) < 5.0
+    assert np.mean(st.elasticity_mm_N[near]) > np.mean(plain.elasticity_mm_N[near])
+    assert st.spans[0].uniformity < plain.spans[0].uniformity
