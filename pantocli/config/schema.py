@@ -129,7 +129,7 @@ class StitchWireConfig(_Frozen):
     equal distances either side of the support, carrying the stitch droppers (which hold the
     contact wire near the support and even out the elasticity there)."""
 
-    length_m: _within(0, 100.0) = Field(description="Length between its two clamps on the messenger [m] "
+    length_m: _within(0, 500.0) = Field(description="Length between its two clamps on the messenger [m] "
                                         "(typically 14 - 18 m), centred on the support.")
     tension_N: _within(0, 1e5) = Field(description="Tension [N] (typically 2 - 3.5 kN).")
     line_density_kg_m: _within(0, 10.0) = Field(description="Mass per length [kg/m].")
