@@ -771,7 +771,7 @@ def compare_cmd(config, measured, speed, sampling, offset, sets, tolerances, che
 def elasticity_cmd(config, force, x_from, x_to, step, sets, out_dir, quiet):
     """The catenary's static elasticity: the contact wire's uplift per newton of a static upward
     force moved along the line (default: every span of the evaluation window, 1 m steps)."""
-    from pantocli.errors import ConfigError
+    from pantocli.errors import ConfigError, ModelError
     from pantocli.io.figures import save_figure
     from pantocli.io.folders import check_target, result_folder
     from pantocli.io.results import write_elasticity
@@ -781,7 +781,7 @@ def elasticity_cmd(config, force, x_from, x_to, step, sets, out_dir, quiet):
     from pantocli.post.statistics import window_m
 
     path = _resolve_config(config)
-    cfg, _ = _load(path, sets, ())
+    cfg, option_of = _load(path, sets, ())
     length = cfg.catenary.length_m
     a, b = window_m(cfg)
     x_from = a if x_from is None else x_from
@@ -804,7 +804,11 @@ def elasticity_cmd(config, force, x_from, x_to, step, sets, out_dir, quiet):
     out = Path(out_dir) if out_dir else Path("results") / "elasticity" / cfg.name
     check_target(out, "--out" if out_dir else "result folder")
     x = np.arange(x_from, x_to + 1e-9 * step, step)
-    el = elasticity(build_catenary(cfg.catenary, cfg.run), np.array(cfg.catenary.support_positions_m), x, force)
+    try:
+        model = build_catenary(cfg.catenary, cfg.run)
+    except ModelError as exc:
+        raise _model_error(exc, path, option_of) from None
+    el = elasticity(model, np.array(cfg.catenary.support_positions_m), x, force)
     with result_folder(out, {"kind": "elasticity", "config_file": str(path.resolve())},
                        "--out" if out_dir else "result folder") as stage:
         write_elasticity(el, cfg, path, stage)

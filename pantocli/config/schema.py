@@ -381,6 +381,13 @@ class CatenaryConfig(_Frozen):
                                     f"{k} ({sup[k]:g} m): its clamps must lie inside the spans either side (at most "
                                     f"{2 * min(before, after):g} m, less than twice the shorter span)")
                     break
+                drops = [x0 + d for x0, row in zip(sup, self.span_table(), strict=False) for d in row[1]]
+                clash = [sup[k] + p for p in st.dropper_positions_m if any(abs(sup[k] + p - x) <= 1e-3 for x in drops)]
+                if clash:
+                    problems.append(f"stitch_wire.dropper_positions_m: the stitch dropper at {clash[0]:g} m (support {k}) "
+                                    "lies on a dropper of the span: one point held by two droppers; move one of them or "
+                                    "leave that dropper out of the span")
+                    break
         if ir is not None and ir.droppers is not None and ir.droppers.errors_mm is not None:
             nd = sum(len(row[1]) for row in self.span_table()) + self.n_stitch_droppers
             if len(ir.droppers.errors_mm) != nd:

@@ -408,6 +408,12 @@ CASES.update({
     "stitch_on_an_anchor": Case(_sim(_set("catenary.stitch_wire", {
         "length_m": 14.0, "tension_N": 3000.0, "line_density_kg_m": 0.3, "dropper_positions_m": [-3.0, 3.0],
         "supports": [3]})), ["run.yaml: catenary.stitch_wire.supports:", "not an intermediate support"]),
+    "stitch_dropper_on_a_dropper": Case(_sim(_set("catenary.stitch_wire", {
+        "length_m": 14.0, "tension_N": 3000.0, "line_density_kg_m": 0.3, "dropper_positions_m": [-5.0, 5.0]})),
+        ["run.yaml: catenary.stitch_wire.dropper_positions_m:", "lies on a dropper"]),
+    "elasticity_model_error_names_file": Case(lambda tmp: ["elasticity", str(_run_file(tmp)), "--set",
+                                                           "catenary.presag_m=0.5", "--out", "{out}"],
+                                              ["--set catenary.presag_m", "compression"]),
     "line_tolerances_empty": Case(_global({"type": "uncertainty", "name": "u", "line": {}}),
                                   ["steps[0].line:", "dropper_length_sd_mm"]),
 })

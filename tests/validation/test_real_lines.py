@@ -419,3 +419,22 @@ def test_stitch_wire_evens_out_the_elasticity():
     near = np.abs(x - sup[4]) < 5.0
     assert np.mean(st.elasticity_mm_N[near]) > np.mean(plain.elasticity_mm_N[near])
     assert st.spans[0].uniformity < plain.spans[0].uniformity
+
+
+def test_the_readmes_real_line_example_builds(tmp_path):
+    """The README's YAML example of a real line (span list, stitch wire, point mass, worn stretch,
+    profile, random waviness, dropper errors) is a valid model that builds, and runs."""
+    text = (CONFIGS.parent / "README.md").read_text()
+    start = text.index("```yaml\ncatenary:\n  base: en50318-2002\n  n_spans: null")
+    block = text[start + len("```yaml\n"):text.index("```", start + 10)]
+    (tmp_path / "run.yaml").write_text("name: example\n" + block + "pantograph: en50318-2002\n"
+                                       "run: {speeds_km_h: [250.0], window_spans: [2, 2], element_length_m: 1.0, "
+                                       "time_step_s: 0.002}\n")
+    x = np.arange(0.0, 180.01, 0.5)
+    (tmp_path / "height.csv").write_text("position_m,deviation_mm\n" + "".join(f"{a},{2 * np.sin(a / 7):.4f}\n" for a in x))
+    cfg = load_config(tmp_path / "run.yaml")
+    cat = cfg.catenary
+    assert cat.n_spans == 3 and cat.stitch_wire is not None and cat.point_masses and cat.worn_sections
+    out = simulate(cfg)
+    assert out.speeds[0].result.solver == "fast (renumbered band)"
+    assert np.isfinite(out.speeds[0].pantographs[0].statistics.std_contact_force_N)
