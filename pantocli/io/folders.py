@@ -3,9 +3,11 @@ locked against a second writer, and never put over a folder this tool did not wr
 
 - :func:`result_folder` (``panto simulate``, ``validate --out``, ``receptance``): every file goes
   into a staging folder beside the target; on success the staging folder replaces the target in
-  one atomic exchange (``renameat2(RENAME_EXCHANGE)`` on Linux; elsewhere two renames), so the
-  target is always the previous run's or this run's, never a mix, and files of an earlier run
-  with other speeds do not linger. A run that fails or is killed leaves the target untouched (and
+  one atomic exchange (``renameat2(RENAME_EXCHANGE)`` on Linux), so the target is always the
+  previous run's or this run's, never a mix, and files of an earlier run with other speeds do not
+  linger. Where the file system cannot exchange, two renames do it, and between them the target
+  is briefly absent (never a mix: the previous folder is moved aside whole, then this one in); an
+  ``.old-*`` folder a kill left there is removed by the next run. A run that fails or is killed leaves the target untouched (and
   at most a hidden staging folder, removed by the next run).
 - :func:`locked` (studies, which grow their folder step by step and resume): one writer at a
   time; a second gets a clear error naming the holder.
@@ -77,21 +79,38 @@ def check_target(target: Path, what: str) -> None:
 
 @contextlib.contextmanager
 def locked(target: Path, what: str = "--out") -> Iterator[None]:
-    """Hold ``<parent>/.<name>.lock`` while writing ``target``; refuse when another run holds it."""
+    """Hold ``<parent>/.<name>.lock`` while writing ``target``; refuse when another run holds it.
+
+    The lock file is removed when the run ends (it is not left beside the user's folder). Removing
+    a lock file races with a run that opened it just before: so a run that got the lock checks
+    that the path still names the file it locked, and starts again if it does not."""
     target.parent.mkdir(parents=True, exist_ok=True)
     lock = target.parent / f".{target.name}.lock"
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666 & ~umask())
-    try:
+    for _ in range(100):
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666 & ~umask())
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "another process"
+            os.close(fd)
             raise ConfigError(f"{what} {target}: another panto run is writing this folder ({holder}); wait "
                               "for it to finish or give another folder") from None
+        try:
+            same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)              # the holder removed it as we opened it: take the new one
+    else:
+        raise ConfigError(f"{what} {target}: could not take the lock {lock}")
+    try:
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"pid {os.getpid()}".encode(), 0)
         yield
     finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(lock)       # while still holding it: a later run creates a fresh one
         os.close(fd)
 
 
@@ -112,8 +131,9 @@ def result_folder(target: Path | str, info: dict[str, Any], what: str = "--out")
     target = Path(target)
     check_target(target, what)
     with locked(target, what):
-        for old in target.parent.glob(f".{target.name}.staging-*"):
-            shutil.rmtree(old, ignore_errors=True)   # left by a run that was killed
+        for pattern in (f".{target.name}.staging-*", f".{target.name}.old-*"):
+            for old in target.parent.glob(pattern):
+                shutil.rmtree(old, ignore_errors=True)   # left by a run that was killed
         stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.staging-", dir=target.parent))
         try:
             public(stage, directory=True)

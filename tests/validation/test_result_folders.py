@@ -54,6 +54,19 @@ def test_a_second_writer_is_refused_while_one_holds_the_folder(tmp_path):
     assert not out.exists()
 
 
+def test_a_finished_run_leaves_nothing_beside_its_folder(tmp_path):
+    """No lock file (nor staging or old folder) is left beside --out after a run, and the lock is
+    taken again by the next run."""
+    out = tmp_path / "out"
+    for _ in range(2):
+        res = CliRunner().invoke(main, ["simulate", str(DATA / "tiny.yaml"), "--out", str(out), "--quiet"])
+        assert res.exit_code == 0, res.output
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    (tmp_path / ".out.old-x1").mkdir()                # left by a run killed between its two renames
+    res = CliRunner().invoke(main, ["simulate", str(DATA / "tiny.yaml"), "--out", str(out), "--quiet"])
+    assert res.exit_code == 0 and sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
 def test_two_runs_into_one_folder_leave_one_run_whole(tmp_path):
     out = tmp_path / "out"
     a = _panto("simulate", str(DATA / "tiny.yaml"), "--out", str(out), "--speed-km-h", "200", "--quiet")
