@@ -670,30 +670,37 @@ _STAT_ALIASES = {"Fm": "mean_contact_force_N", "sigma": "std_contact_force_N", "
                  "loss": "loss_of_contact_percent", "uplift": "max_support_uplift_mm"}
 # the tool's own default tolerances for --check (not a standard's): EN 50318 names the statistics to
 # compare with a measurement; these bounds are a starting point, set them with --tolerance
-DEFAULT_TOLERANCES = {"mean_contact_force_N": 10.0, "std_contact_force_N": 20.0,
-                      "stat_max_contact_force_N": 20.0, "stat_min_contact_force_N": 20.0}
+DEFAULT_TOLERANCES = {"mean_contact_force_N": (10.0, "percent"), "std_contact_force_N": (20.0, "percent"),
+                      "stat_max_contact_force_N": (20.0, "percent"), "stat_min_contact_force_N": (20.0, "percent")}
 
 
-def _tolerances(items: tuple[str, ...]) -> dict[str, float]:
+def _tolerances(items: tuple[str, ...]) -> dict[str, tuple[float, str]]:
+    """``STAT=PCT`` (relative, in %) or ``STAT=VALUEabs`` (absolute, in the statistic's unit: for
+    statistics that can be zero, such as loss of contact), over the defaults."""
     from pantocli.errors import ConfigError
     from pantocli.post.statistics import STATISTIC_NAMES
 
     out = dict(DEFAULT_TOLERANCES)
     for item in items:
         if "=" not in item:
-            raise ConfigError(f"--tolerance: {item[:60]!r} must look like STAT=PERCENT (e.g. sigma=15)")
+            raise ConfigError(f"--tolerance: {item[:60]!r} must look like STAT=PERCENT (e.g. sigma=15) or "
+                              "STAT=VALUEabs (e.g. loss=0.5abs)")
         k, v = (x.strip() for x in item.split("=", 1))
+        kind = "abs" if v.lower().endswith("abs") else "percent"
+        v = v[:-3].strip() if kind == "abs" else v
         stat = _STAT_ALIASES.get(k, k)
         if stat not in STATISTIC_NAMES:
             raise ConfigError(f"--tolerance: {k[:40]!r} is not a statistic (allowed: "
                               f"{', '.join([*_STAT_ALIASES, *STATISTIC_NAMES])})")
+        unit = "percent" if kind == "percent" else "value (in the statistic's unit)"
         try:
             pct = float(v)
         except ValueError:
-            raise ConfigError(f"--tolerance {k}: {v[:30]!r} is not a number of percent") from None
-        if not (0 < pct < 1e4):
-            raise ConfigError(f"--tolerance {k}: {pct:g} % must be positive")
-        out[stat] = pct
+            raise ConfigError(f"--tolerance {k}: {v[:30]!r} is not a number ({unit})") from None
+        if not (np.isfinite(pct) and 0 <= pct < 1e4) or (kind == "percent" and pct == 0):
+            raise ConfigError(f"--tolerance {k}: {pct:g} must be a finite {unit}, positive (an absolute tolerance may "
+                              "be 0) and below 10000")
+        out[stat] = (pct, kind)
     return out
 
 
@@ -707,7 +714,8 @@ def _tolerances(items: tuple[str, ...]) -> dict[str, float]:
               help="Model position = record position + offset (default: estimated by cross-correlation).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Override a field of the run file.")
 @click.option("--tolerance", "tolerances", multiple=True, metavar="STAT=PCT",
-              help="Allowed relative difference, e.g. sigma=15 (defaults: Fm 10 %, sigma and Fm +/- 3 sigma 20 %).")
+              help="Allowed relative difference, e.g. sigma=15 (defaults: Fm 10 %, sigma and Fm +/- 3 sigma 20 %), "
+              "or an absolute one in the statistic's unit, e.g. loss=0.5abs.")
 @click.option("--check", is_flag=True, help="Exit 1 when a statistic is outside its tolerance.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Output folder (default: results/compare/<config name>).")
@@ -745,14 +753,20 @@ def compare_cmd(config, measured, speed, sampling, offset, sets, tolerances, che
         head = f"{'statistic':<28}{'measured':>10}{'simulated':>11}{'diff':>9}{'rel':>8}{'tol':>7}  verdict"
         click.echo(head)
         for r in cmp.rows:
-            tolv = "" if r["tolerance_percent"] is None else f"{r['tolerance_percent']:g}%"
-            verdict = {True: "inside", False: "OUTSIDE", None: ""}[r["inside_tolerance"]]
+            tolv = r["tolerance"] or ""
+            verdict = {True: "inside", False: "OUTSIDE", None: "no verdict" if r["tolerance"] else ""}[
+                r["inside_tolerance"]]
             rel = "" if not np.isfinite(r["relative_difference"]) else f"{100 * r['relative_difference']:+.1f}%"
             click.echo(f"{r['statistic']:<28}{r['measured']:>10.2f}{r['simulated']:>11.2f}{r['difference']:>9.2f}"
                        f"{rel:>8}{tolv:>7}  {verdict}")
         click.echo(f"wrote comparison.csv, comparison.json, psd.csv and the plots to {out}/")
-    if check and cmp.failed:
-        click.echo(f"check failed: {', '.join(r['statistic'] for r in cmp.failed)} outside tolerance", err=True)
+    if check and (cmp.failed or cmp.unjudged):
+        # --check judges what it was asked to: a tolerance it cannot evaluate fails, it does not pass
+        if cmp.failed:
+            click.echo(f"check failed: {', '.join(r['statistic'] for r in cmp.failed)} outside tolerance", err=True)
+        for r in cmp.unjudged:
+            click.echo(f"check failed: {r['statistic']} (tolerance {r['tolerance']}) cannot be judged: "
+                       f"{r['why_no_verdict']}", err=True)
         sys.exit(1)
 
 

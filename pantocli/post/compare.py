@@ -184,9 +184,35 @@ class Comparison:
     def failed(self) -> list[dict[str, Any]]:
         return [r for r in self.rows if r["inside_tolerance"] is False]
 
+    @property
+    def unjudged(self) -> list[dict[str, Any]]:
+        """Statistics with a tolerance that cannot be evaluated (a value missing, or a relative
+        tolerance on a measured zero): no verdict, and ``why``."""
+        return [r for r in self.rows if r["tolerance"] is not None and r["inside_tolerance"] is None]
 
-def compare(config, outcome, rec: Record, tolerances: dict[str, float], offset_m: float | None = None) -> Comparison:
-    """The record against the simulated speed ``outcome`` (a SpeedOutcome of ``config``)."""
+
+def judge(measured: float, simulated: float, tol: tuple[float, str] | None) -> tuple[bool | None, str]:
+    """Inside the tolerance ``(value, "percent" | "abs")``? None (with the reason) when it cannot be
+    evaluated: a value is missing (NaN), or a relative tolerance meets a measured zero."""
+    if tol is None:
+        return None, ""
+    value, kind = tol
+    if not (np.isfinite(measured) and np.isfinite(simulated)):
+        which = "measured" if not np.isfinite(measured) else "simulated"
+        return None, f"the {which} value is missing (the record has no such data, or it is not finite)"
+    if kind == "abs":
+        return bool(abs(simulated - measured) <= value), ""
+    if measured == 0.0:
+        return None, "the measured value is 0, so a relative difference means nothing; give an absolute tolerance " \
+                     "(e.g. --tolerance loss=0.5abs)"
+    return bool(abs(simulated - measured) / abs(measured) * 100.0 <= value), ""
+
+
+def compare(config, outcome, rec: Record, tolerances: dict[str, tuple[float, str]],
+            offset_m: float | None = None) -> Comparison:
+    """The record against the simulated speed ``outcome`` (a SpeedOutcome of ``config``).
+    ``tolerances``: per statistic ``(value, "percent")`` (relative) or ``(value, "abs")`` (in the
+    statistic's unit)."""
     from pantocli.post.statistics import window_m
 
     res = outcome.result
@@ -231,9 +257,12 @@ def compare(config, outcome, rec: Record, tolerances: dict[str, float], offset_m
         diff = sv - mv
         rel = diff / abs(mv) if np.isfinite(mv) and mv != 0 else float("nan")
         tol = tolerances.get(k)
-        inside = None if tol is None or not np.isfinite(rel) else bool(abs(rel) * 100.0 <= tol)
+        inside, why = judge(mv, sv, tol)
         rows.append({"statistic": k, "measured": mv, "simulated": sv, "difference": diff, "relative_difference": rel,
-                     "tolerance_percent": tol, "inside_tolerance": inside})
+                     "tolerance": None if tol is None else f"{tol[0]:g}{'%' if tol[1] == 'percent' else ' abs'}",
+                     "tolerance_percent": tol[0] if tol is not None and tol[1] == "percent" else None,
+                     "tolerance_abs": tol[0] if tol is not None and tol[1] == "abs" else None,
+                     "inside_tolerance": inside, "why_no_verdict": why})
     # spectra over the window, each at its own sampling
     win_r = (pos >= a) & (pos <= b) & np.isfinite(rf)
     win_m = (mx >= a) & (mx <= b)

@@ -134,7 +134,7 @@ def run(ctx, step) -> CalibrationOutcome:
     from pantocli.io.outcomes import write_calibration
     from pantocli.io.study_io import RunsTable, write_table
     from pantocli.study.optimise import DESettings, minimise
-    from pantocli.study.steps import SimulatorMap, _factor_table, close_manifest, open_manifest
+    from pantocli.study.steps import SimulatorMap, StudyError, _factor_table, close_manifest, open_manifest
 
     cfg = ctx.study.config
     folder, started = open_manifest(ctx, step)
@@ -146,7 +146,12 @@ def run(ctx, step) -> CalibrationOutcome:
     table = RunsTable(folder / "runs.csv", None, ctx.resume)
     settings = DESettings(strategy=step.strategy, mutation=step.mutation, recombination=step.recombination,
                           popsize=step.popsize, maxiter=step.maxiter, tol=step.tol, polish=False, seed=cfg.seed)
-    res = minimise(obj, list(zip(lo, hi, strict=True)), settings, workers=SimulatorMap(obj, ctx.runner, table))
+    trials = SimulatorMap(obj, ctx.runner, table)
+    res = minimise(obj, list(zip(lo, hi, strict=True)), settings, workers=trials)
+    ctx.failures += trials.failed           # a failed trial is inf to DE, and a failed run of the study
+    if not np.isfinite(res.fun):
+        raise StudyError(f"{ctx.study.path}: steps ({step.folder}): the best misfit is not finite (every trial run "
+                         f"failed: see status and message in {folder / 'runs.csv'}); no calibrated piece is written")
     best = {n: float(v) for n, v in zip(names, res.x, strict=True)}
     rows = list(table.rows.values())
     by_hash = {str(r["input_hash"]): r for r in rows}
@@ -222,6 +227,7 @@ def _profiles(ctx, obj: Misfit, table, x, lo, hi, points: int, names: list[str])
     todo = [s for s in specs if s.input_hash not in known]
     ctx.runner.run(todo, on_result=lambda rows: table.add([add_responses(r, []) for r in rows]), label="profiles")
     by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
+    ctx.failures += sum(by_hash[s.input_hash].get("status") != "ok" for s in todo)
     out = []
     for j, n in enumerate(names):
         rows = [by_hash[s.input_hash] for s, w in zip(specs, where, strict=True) if w == j]

@@ -315,6 +315,7 @@ class SimulatorMap:
     runner: Runner
     table: RunsTable
     counter: int = 0
+    failed: int = 0         # trial vectors whose run failed (each counts in the study's failures)
 
     def __call__(self, func, xs) -> list[float]:
         specs = []
@@ -331,6 +332,7 @@ class SimulatorMap:
                                                                     for r in rows]),
                         label="de generation")
         by_hash = {str(r["input_hash"]): r for r in self.table.rows.values()}
+        self.failed += sum(by_hash[s.input_hash].get("status") != "ok" for s in specs)
         return [self.objective.from_row(dict(by_hash[s.input_hash])) for s in specs]
 
 
@@ -385,7 +387,12 @@ def optimise_step(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | 
         sim = SimulatorObjective(ctx.base_dict, tuple((n, cfg.factor(n).path) for n in names), tuple(responses),
                                  step.response, step.minimise, cons, step.penalty, cfg.solver)
         table = RunsTable(folder / "runs.csv", None, ctx.resume)
-        res = minimise(sim, list(zip(lo, hi, strict=True)), settings, workers=SimulatorMap(sim, ctx.runner, table))
+        trials = SimulatorMap(sim, ctx.runner, table)
+        res = minimise(sim, list(zip(lo, hi, strict=True)), settings, workers=trials)
+        ctx.failures += trials.failed       # a failed trial is inf to DE, and a failed run of the study
+        if not np.isfinite(res.fun):
+            raise StudyError(f"{ctx.study.path}: steps ({step.folder}): every trial run failed (see status and message "
+                             f"in {folder / 'runs.csv'}): no optimum")
     x = {n: float(v) for n, v in zip(names, res.x, strict=True)}
     optimum: dict[str, Any] = {
         "objective": step.objective, "response": step.response, "minimise": step.minimise, "x": x, "f": res.fun,

@@ -280,3 +280,43 @@ def test_study_check_en50119_lists_failing_speeds(tiny_study, tmp_path):
     p.write_text(yaml.safe_dump(data))
     res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "o2"), "--check", "en50119"])
     assert res.exit_code == 2 and "runs no sweep step" in res.output
+
+
+def _failing_runs(monkeypatch, fails):
+    """Make the in-process runner (--jobs 1) fail the runs ``fails(run_id)`` picks, as a diverged run would."""
+    import pantocli.study.runner as runner
+
+    real = runner.execute_many
+
+    def patched(specs, max_batch=None, parent_pid=None):
+        rows = real(specs, max_batch, parent_pid)
+        for r in rows:
+            if fails(r["run_id"]):
+                for k in list(r):
+                    if "@" in k:
+                        r[k] = float("nan")
+                r["status"], r["message"] = "failed", "FloatingPointError: the run diverged (test)"
+        return rows
+
+    monkeypatch.setattr(runner, "execute_many", patched)
+
+
+def test_failed_trials_of_de_on_the_simulator_count(tiny_study, tmp_path, monkeypatch):
+    """A failed trial is inf to DE and a failed run of the study: exit 1 unless --allow-failures;
+    if every trial fails there is no optimum (exit 1, no optimum.json). Before, both exited 0."""
+    data = yaml.safe_load(tiny_study.read_text())
+    data["steps"] = [{"type": "optimise-de", "name": "de", "objective": "simulator", "factors": ["C2"],
+                      "response": "sigma", "popsize": 5, "maxiter": 1, "tol": 0.0}]
+    p = tmp_path / "desim.yaml"
+    p.write_text(yaml.safe_dump(data))
+    _failing_runs(monkeypatch, lambda rid: rid in ("de-00002", "de-00003"))
+    res = CliRunner().invoke(main, ["optimise-de", str(p), "--out", str(tmp_path / "a"), "--jobs", "1", "--quiet"])
+    assert res.exit_code == 1 and "2 run(s) failed" in res.output, res.output
+    res = CliRunner().invoke(main, ["optimise-de", str(p), "--out", str(tmp_path / "b"), "--jobs", "1", "--quiet",
+                                    "--allow-failures"])
+    assert res.exit_code == 0, res.output
+    _failing_runs(monkeypatch, lambda rid: rid.startswith("de-"))
+    res = CliRunner().invoke(main, ["optimise-de", str(p), "--out", str(tmp_path / "c"), "--jobs", "1", "--quiet",
+                                    "--allow-failures"])
+    assert res.exit_code == 1 and "every trial run failed" in res.output, res.output
+    assert not (tmp_path / "c" / "de" / "optimum.json").exists()

@@ -100,3 +100,25 @@ def test_a_band_power_target_is_computed(tmp_path):
     assert lo > 0 and hi > 0
     # the band powers add up to (nearly) the variance of the filtered force over the window
     assert lo + hi == pytest.approx(row["std_contact_force_N@250kmh"] ** 2, rel=0.15)
+
+
+def test_a_calibration_whose_runs_all_fail_writes_no_calibrated_piece(calibrated, tmp_path, monkeypatch):
+    """Every run failing: the best misfit is inf, so the step ends with an error and writes no piece
+    headed CALIBRATED (before, it wrote one and called every unknown not identifiable)."""
+    import pantocli.study.runner as runner
+
+    real = runner.execute_many
+
+    def failing(specs, max_batch=None, parent_pid=None):
+        rows = real(specs, max_batch, parent_pid)
+        for r in rows:
+            r.update({k: float("nan") for k in r if "@" in k})
+            r["status"], r["message"] = "failed", "the run diverged (test)"
+        return rows
+
+    monkeypatch.setattr(runner, "execute_many", failing)
+    study = calibrated.parent.parent / "study.yaml"
+    res = CliRunner().invoke(main, ["study", str(study), "--out", str(tmp_path / "out"), "--jobs", "1", "--quiet",
+                                    "--allow-failures"])
+    assert res.exit_code == 1 and "the best misfit is not finite" in res.output, res.output
+    assert not list((tmp_path / "out").rglob("calibrated_*.yaml"))

@@ -130,6 +130,26 @@ def test_check_fails_outside_tolerance(tmp_path):
     assert "std_contact_force_N outside tolerance" in res.output
 
 
+def test_check_cannot_pass_what_it_cannot_judge(tmp_path):
+    """A requested tolerance that cannot be evaluated fails the check, naming the statistic and
+    why: uplift on a record without uplift columns, and a relative tolerance on a loss of contact
+    measured 0 %; an absolute tolerance judges a zero (loss=0.5abs). Before, both passed."""
+    path, _ = _synthetic(tmp_path, 0.0, [(100, 101)])
+    base = ["compare", str(_run_file(tmp_path)), str(path), "--check", "--quiet",
+            "--tolerance", "sigma=50", "--tolerance", "Fm=50", "--tolerance", "Fm+3s=50", "--tolerance", "Fm-3s=50"]
+    res = CliRunner().invoke(main, [*base, "--out", str(tmp_path / "a"), "--tolerance", "uplift=1"])
+    assert res.exit_code == 1, res.output
+    assert "max_support_uplift_mm (tolerance 1%) cannot be judged: the measured value is missing" in res.output
+    res = CliRunner().invoke(main, [*base, "--out", str(tmp_path / "b"), "--tolerance", "loss=5"])
+    assert res.exit_code == 1, res.output
+    assert "loss_of_contact_percent (tolerance 5%) cannot be judged: the measured value is 0" in res.output
+    res = CliRunner().invoke(main, [*base, "--out", str(tmp_path / "c"), "--tolerance", "loss=0.5abs"])
+    assert res.exit_code == 0, res.output
+    out = json.loads((tmp_path / "c" / "comparison.json").read_text())
+    loss = next(r for r in out["statistics"] if r["statistic"] == "loss_of_contact_percent")
+    assert loss["inside_tolerance"] is True and loss["tolerance_abs"] == 0.5
+
+
 GOOD = "time_s,contact_force_N\n" + "".join(f"{i / 500:.3f},{120 + 10 * np.sin(i / 7):.4f}\n" for i in range(3000))
 
 
