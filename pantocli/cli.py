@@ -733,9 +733,15 @@ def compare_cmd(config, measured, speed, sampling, offset, sets, tolerances, che
     path = _resolve_config(config)
     cfg, option_of = _load(path, sets)
     tol = _tolerances(tolerances)
-    if speed is not None and not (np.isfinite(speed) and speed > 0):
-        raise ConfigError(f"--speed-km-h: {speed:g} must be a positive speed")
-    rec = read_record(measured, speed, sampling, cfg.run.filter_cutoff_Hz)
+    problems = []
+    for opt, val in (("--speed-km-h", speed), ("--sampling-Hz", sampling)):
+        if val is not None and not (np.isfinite(val) and val > 0):
+            problems.append(f"{opt}: {val:g} must be a finite, positive number")
+    if offset is not None and not np.isfinite(offset):
+        problems.append(f"--offset-m: {offset:g} must be a finite distance [m]")
+    if problems:
+        raise ConfigError(problems)
+    rec = read_record(measured, speed, sampling, cfg.run.filter_cutoff_Hz, cfg.run.element_length_m)
     cfg, option_of = _load(path, sets, (rec.speed_km_h,))
     out = Path(out_dir) if out_dir else Path("results") / "compare" / cfg.name
     check_target(out, "--out" if out_dir else "result folder")

@@ -107,7 +107,7 @@ def targets_from_record(ctx, step) -> list[Any]:
     m = step.measured
     path = (ctx.study.path.parent / m.file).resolve()
     base = ctx.study.base
-    rec = read_record(path, m.speed_km_h, None, base.run.filter_cutoff_Hz)
+    rec = read_record(path, m.speed_km_h, None, base.run.filter_cutoff_Hz, base.run.element_length_m)
     cfg = base.updated({"run.speeds_km_h": [rec.speed_km_h]})
     cmp = compare(cfg, simulate(cfg).speeds[0], rec, {})
     meas = {r["statistic"]: r["measured"] for r in cmp.rows}

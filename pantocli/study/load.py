@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import difflib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -82,6 +83,13 @@ def load_study(name: str | Path, smoke: bool = False) -> Study:
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, path, StudyConfig)) from None
     base_overrides: dict[str, Any] = {}
+    if cfg.smoke is not None:   # a smoke: block names steps of this study, checked whether or not --smoke is given
+        names = [st.name or st.type for st in cfg.steps]
+        bad = [n for n in cfg.smoke.steps if n not in names]
+        if bad:
+            hint = difflib.get_close_matches(bad[0], names, n=1)
+            raise ConfigError(f"{path}: smoke.steps: '{bad[0]}' is not a step of this study (steps: {', '.join(names)})"
+                              + (f"; did you mean '{hint[0]}'?" if hint else ""))
     if smoke:
         data, base_overrides = _smoke(data, cfg)
         try:
@@ -92,7 +100,12 @@ def load_study(name: str | Path, smoke: bool = False) -> Study:
     base_path = (path.parent / cfg.base_config).resolve()
     if not base_path.is_file():
         raise ConfigError(f"{path}: base_config: no such file '{cfg.base_config}' (looked at {base_path})")
-    base = load_config(base_path, base_overrides or None, dict.fromkeys(base_overrides, f"{path}: smoke.set"))
+    if base_path.suffix.lower() not in (".yaml", ".yml"):
+        raise ConfigError(f"{path}: base_config: '{cfg.base_config}' is not a run file (a .yaml file is expected)")
+    try:
+        base = load_config(base_path, base_overrides or None, dict.fromkeys(base_overrides, f"{path}: smoke.set"))
+    except ConfigError as exc:
+        raise ConfigError([f"{path}: base_config: {p}" for p in exc.problems]) from None
     dumped = base.model_dump(mode="json")
     problems, levels = [], {}
     for i, f in enumerate(cfg.factors):

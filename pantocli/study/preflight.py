@@ -160,7 +160,7 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
 
                 try:
                     rec = read_record((path.parent / step.measured.file), step.measured.speed_km_h, None,
-                                      study.base.run.filter_cutoff_Hz)
+                                      study.base.run.filter_cutoff_Hz, study.base.run.element_length_m)
                     speeds.append(rec.speed_km_h)
                 except ConfigError as exc:
                     problems += [f"{where}.measured.file: {p}" for p in exc.problems]

@@ -375,8 +375,17 @@ class Target(_Frozen):
 class Measured(_Frozen):
     """Targets from a measured record: the statistics (and band powers) `panto compare` computes."""
 
-    file: str = Field(description="The record (CSV), relative to the study file.")
+    file: str = Field(description="The record (CSV), relative to the study file: a file in its folder or below "
+                      "(no absolute path, no ..).")
     speed_km_h: Annotated[float, Field(gt=0)] | None = Field(default=None, description="Default: its header.")
+
+    @model_validator(mode="after")
+    def _beside_the_study(self) -> Measured:
+        p = PurePath(self.file)
+        if not self.file.strip() or p.is_absolute() or ".." in p.parts:
+            raise ValueError("file: the record must be a file beside the study file or below it (a relative path "
+                             "without ..), not an absolute path or one that climbs out")
+        return self
     statistics: list[Literal[STATISTIC_NAMES]] = Field(  # type: ignore[valid-type]
         default_factory=lambda: ["mean_contact_force_N", "std_contact_force_N", "stat_max_contact_force_N",
                                  "stat_min_contact_force_N"])

@@ -414,6 +414,14 @@ CASES.update({
     "elasticity_model_error_names_file": Case(lambda tmp: ["elasticity", str(_run_file(tmp)), "--set",
                                                            "catenary.presag_m=0.5", "--out", "{out}"],
                                               ["--set catenary.presag_m", "compression"]),
+    "smoke_names_an_unknown_step": Case(_study(lambda d: d.__setitem__("smoke", {"steps": {"sreening": {}}})),
+                                        ["study.yaml: smoke.steps: 'sreening' is not a step", "did you mean 'screening'"]),
+    "base_config_not_yaml": Case(lambda tmp: (tmp.joinpath("data.txt").write_text("x"), _study(
+        lambda d: d.__setitem__("base_config", str(tmp / "data.txt")))(tmp))[1],
+        ["study.yaml: base_config:", "is not a run file"]),
+    "measured_file_absolute": Case(_global({"type": "calibrate", "name": "c", "unknowns": ["M1"],
+                                            "measured": {"file": "/etc/passwd"}}),
+                                   ["study.yaml: steps[0].measured", "not an absolute path"]),
     "line_tolerances_empty": Case(_global({"type": "uncertainty", "name": "u", "line": {}}),
                                   ["steps[0].line:", "dropper_length_sd_mm"]),
 })

@@ -191,8 +191,22 @@ MALFORMED = {
     "latin1": (_bad(GOOD.encode() + b"# caf\xe9\n", header=""), ["measured.csv: not UTF-8"]),
     "missing_file": (lambda tmp: [str(tmp / "nope.csv")], ["nope.csv: no such file"]),
     "bad_tolerance_stat": (_bad(GOOD, "--tolerance", "sigmaa=10"), ["--tolerance: 'sigmaa' is not a statistic"]),
-    "bad_tolerance_value": (_bad(GOOD, "--tolerance", "sigma=-3"), ["--tolerance sigma: -3 % must be positive"]),
-    "negative_speed_option": (_bad(GOOD, "--speed-km-h", "-250"), ["--speed-km-h: -250 must be a positive speed"]),
+    "bad_tolerance_value": (_bad(GOOD, "--tolerance", "sigma=-3"), ["--tolerance sigma: -3 must be a finite percent"]),
+    "bad_abs_tolerance": (_bad(GOOD, "--tolerance", "loss=nanabs"), ["--tolerance loss: nan must be a finite value"]),
+    "negative_speed_option": (_bad(GOOD, "--speed-km-h", "-250"), ["--speed-km-h: -250 must be a finite, positive"]),
+    "sampling_nan": (_bad(GOOD, "--sampling-Hz", "nan"), ["--sampling-Hz: nan must be a finite, positive number"]),
+    "offset_nan": (_bad(GOOD, "--offset-m", "nan"), ["--offset-m: nan must be a finite distance"]),
+    "inf_in_force": (_bad(GOOD.replace(",120.0000\n", ",inf\n", 1)), ["column 'contact_force_N', row 3",
+                                                                        "not a finite number"]),
+    "position_backwards_time_forwards": (_bad("time_s,position_m,contact_force_N\n" + "".join(
+        f"{i / 500:.3f},{300 - i * 0.139:.3f},120\n" for i in range(3000))), ["column 'position_m', row 4",
+                                                                                "does not increase"]),
+    "time_and_position_disagree": (_bad("time_s,position_m,contact_force_N\n" + "".join(
+        f"{i / 500:.3f},{i * 0.139 * (1 + i / 3000):.3f},120\n" for i in range(3000))),
+        ["column 'position_m'", "disagrees with the time column"]),
+    "text_in_uplift": (_bad("time_s,contact_force_N,uplift_mm_at_120m\n" + "".join(
+        f"{i / 500:.3f},120,{'lots' if i == 5 else 1.0}\n" for i in range(3000))),
+        ["column 'uplift_mm_at_120m', row 8", "'lots' is not a number"]),
 }
 
 
