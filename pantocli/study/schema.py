@@ -250,7 +250,10 @@ class NSGA2Step(_GlobalStep):
 
 
 class Scatter(_Frozen):
-    sd_percent: Annotated[float, Field(gt=0, lt=50)] | None = None
+    """sd_percent below 25 %: with the normal cut at 4 sd (see the uncertainty step) a draw stays
+    positive, as masses, stiffnesses and dampings must."""
+
+    sd_percent: Annotated[float, Field(gt=0, lt=25)] | None = None
     percent: Annotated[float, Field(gt=0, lt=100)] | None = None
 
 

@@ -5,7 +5,8 @@ the line's installation tolerances (``line:``) draw a different line per sample 
 errors (normal, sd in mm) and a random contact-wire waviness (rms over a wavelength band), each
 sample from its own seed (``SeedSequence(seed).spawn``), recorded in its row as ``line_seed`` --
 and each factor with a tolerance scatters: ``normal: {sd_percent}`` (a normal distribution, its
-standard deviation in % of the design value) or ``uniform: {percent}`` (+/- % of the value).
+standard deviation in % of the design value, below 25 %, cut at +/- 4 sd so that no draw is
+non-physical: 6e-5 of a normal's draws lie beyond, and are moved to the cut) or ``uniform: {percent}`` (+/- % of the value).
 Samples by Latin hypercube (``scipy.stats.qmc``, the default: even coverage of each factor's
 distribution) or plain Monte Carlo, seeded. Per response: mean, standard deviation, P5, P50, P95;
 on the FE model also the probability of failing each EN 50119 check (Fm + 3 sigma >= 350 N,
@@ -30,6 +31,9 @@ from scipy import stats
 from pantocli.study.registry import StepType, register
 
 
+NORMAL_CUT = (float(stats.norm.cdf(-4.0)), float(stats.norm.cdf(4.0)))
+
+
 @dataclass(frozen=True)
 class UncertaintyOutcome:
     folder: Path
@@ -51,7 +55,8 @@ def draw(center: dict[str, float], tolerances: list[Any], n: int, method: str, s
     for j, t in enumerate(tolerances):
         x0 = center[t.factor]
         if t.normal is not None:
-            cols[t.factor] = x0 * (1.0 + t.normal.sd_percent / 100.0 * stats.norm.ppf(u[:, j]))
+            z = stats.norm.ppf(np.clip(u[:, j], NORMAL_CUT[0], NORMAL_CUT[1]))    # cut at +/- 4 sd
+            cols[t.factor] = x0 * (1.0 + t.normal.sd_percent / 100.0 * z)
         else:
             cols[t.factor] = x0 * (1.0 + t.uniform.percent / 100.0 * (2.0 * u[:, j] - 1.0))
     return pd.DataFrame(cols)

@@ -161,7 +161,9 @@ def test_nsga2_needs_two_objectives_and_known_responses(tmp_path):
 def test_uncertainty_of_a_linear_function(tmp_path):
     from pantocli.study import uncertainty
 
-    a = np.array([2.0, -0.5, 0.01])
+    # each tolerance carries a comparable share of the spread (about 0.42, 0.38 and 0.23 of sd), so
+    # a normal tolerance drawn wrongly (or dropped) moves the sd far outside the bound
+    a = np.array([2.0, -0.5, 0.001])
 
     def f(X):
         return {"y": X @ a}

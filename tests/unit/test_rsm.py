@@ -77,12 +77,29 @@ def test_anova_matches_independent_computation():
     assert s.stats["r2_adj"] == pytest.approx(1 - (sse / (n - p)) / (sst / (n - 1)))
     assert s.stats["r2_pred"] == pytest.approx(1 - press / sst, rel=1e-9)
     assert np.allclose(s.coef_physical, b, rtol=1e-7, atol=1e-9)
-    # standard errors
-    se = np.sqrt(np.diag(np.linalg.inv(X.T @ X)) * sse / (n - p))
-    coded_X = rsm.model_matrix(designs.to_coded(x, lo, hi))
-    se_coded = np.sqrt(np.diag(np.linalg.inv(coded_X.T @ coded_X)) * sse / (n - p))
-    assert np.allclose(s.stats["std_error"], se_coded, rtol=1e-9)
-    assert se.shape == se_coded.shape
+
+
+def test_standard_errors_are_the_spread_of_the_coefficients():
+    """The reported standard error of each coded coefficient is what it claims: over 3,000 fits of
+    one CCD with fresh N(0, 0.5^2) noise, the spread of each fitted coefficient and the root mean
+    square of its reported standard error both equal the exact 0.5 sqrt(diag((X^T X)^-1)). Bound
+    6 %: the sampling error of a standard deviation over 3,000 draws is 1.3 % (its 4.5 sigma), and
+    the root mean square of s.e. is within a fraction of that (mse has n - p degrees of freedom)."""
+    lo, hi = LOW[:3], HIGH[:3]
+    coded, _ = designs.central_composite(3)
+    x = designs.to_physical(coded, lo, hi)
+    truth = 38.6 + 1.2 * coded[:, 0] - 0.4 * coded[:, 1] ** 2 + 0.2 * coded[:, 0] * coded[:, 2]
+    rng = np.random.default_rng(17)
+    sigma = 0.5
+    betas, ses = [], []
+    for _ in range(3000):
+        s = rsm.fit("y", NAMES[:3], x, truth + sigma * rng.standard_normal(len(truth)), lo.tolist(), hi.tolist())
+        betas.append(s.coef_coded)
+        ses.append(s.stats["std_error"])
+    X = rsm.model_matrix(coded)
+    exact = sigma * np.sqrt(np.diag(np.linalg.inv(X.T @ X)))
+    assert np.allclose(np.std(betas, axis=0, ddof=1), exact, rtol=0.06)
+    assert np.allclose(np.sqrt(np.mean(np.square(ses), axis=0)), exact, rtol=0.06)
 
 
 def test_too_few_runs_is_a_clear_error():
