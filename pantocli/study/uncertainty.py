@@ -30,7 +30,6 @@ from scipy import stats
 
 from pantocli.study.registry import StepType, register
 
-
 NORMAL_CUT = (float(stats.norm.cdf(-4.0)), float(stats.norm.cdf(4.0)))
 
 
