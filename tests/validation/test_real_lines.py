@@ -438,3 +438,25 @@ def test_the_readmes_real_line_example_builds(tmp_path):
     out = simulate(cfg)
     assert out.speeds[0].result.solver == "fast (renumbered band)"
     assert np.isfinite(out.speeds[0].pantographs[0].statistics.std_contact_force_N)
+
+
+def test_a_longer_dropper_lets_the_wire_hang_lower():
+    """Dropper-length errors are installed minus design length: a dropper 10 mm longer lets the
+    contact wire down at it (by most of the 10 mm: its neighbours and the messenger take some of
+    it back), a shorter one lifts it; the others are nearly where they were."""
+    cfg = _tiny()
+    nd = 27
+    k = 13                                                    # the middle span's fifth dropper
+    errs = [0.0] * nd
+    errs[k] = 10.0
+    longer = _tiny(irregularity={"droppers": {"errors_mm": errs}})
+    errs[k] = -10.0
+    shorter = _tiny(irregularity={"droppers": {"errors_mm": errs}})
+    base = build_catenary(cfg.catenary, cfg.run)
+    lo, hi = build_catenary(longer.catenary, longer.run), build_catenary(shorter.catenary, shorter.run)
+    dc = base.dropper_c[k]
+    drop_lo = base.u_static[dc] - lo.u_static[dc]
+    drop_hi = hi.u_static[dc] - base.u_static[dc]
+    assert 0.004 < drop_lo < 0.010 and 0.004 < drop_hi < 0.010
+    others = np.delete(np.arange(nd), [k - 1, k, k + 1])
+    assert np.max(np.abs(lo.u_static[base.dropper_c[others]] - base.u_static[base.dropper_c[others]])) < 0.5 * drop_lo
