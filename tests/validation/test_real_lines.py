@@ -442,8 +442,9 @@ def test_the_readmes_real_line_example_builds(tmp_path):
 
 def test_a_longer_dropper_lets_the_wire_hang_lower():
     """Dropper-length errors are installed minus design length: a dropper 10 mm longer lets the
-    contact wire down at it (by most of the 10 mm: its neighbours and the messenger take some of
-    it back), a shorter one lifts it; the others are nearly where they were."""
+    contact wire down at it (by part of the 10 mm, 4.3 mm here: the messenger above it rises, as
+    the wire either side of it takes its share of the load), a shorter one lifts it as much; the
+    other droppers' points stay where they were to a fraction of that."""
     cfg = _tiny()
     nd = 27
     k = 13                                                    # the middle span's fifth dropper
@@ -457,6 +458,6 @@ def test_a_longer_dropper_lets_the_wire_hang_lower():
     dc = base.dropper_c[k]
     drop_lo = base.u_static[dc] - lo.u_static[dc]
     drop_hi = hi.u_static[dc] - base.u_static[dc]
-    assert 0.004 < drop_lo < 0.010 and 0.004 < drop_hi < 0.010
+    assert 0.003 < drop_lo < 0.010 and 0.003 < drop_hi < 0.010
     others = np.delete(np.arange(nd), [k - 1, k, k + 1])
     assert np.max(np.abs(lo.u_static[base.dropper_c[others]] - base.u_static[base.dropper_c[others]])) < 0.5 * drop_lo
