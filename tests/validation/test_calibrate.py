@@ -107,14 +107,8 @@ def test_a_calibration_whose_runs_all_fail_writes_no_calibrated_piece(calibrated
     headed CALIBRATED (before, it wrote one and called every unknown not identifiable)."""
     import pantocli.study.runner as runner
 
-    real = runner.execute_many
-
-    def failing(specs, max_batch=None, parent_pid=None):
-        rows = real(specs, max_batch, parent_pid)
-        for r in rows:
-            r.update({k: float("nan") for k in r if "@" in k})
-            r["status"], r["message"] = "failed", "the run diverged (test)"
-        return rows
+    def failing(specs, max_batch=None, parent_pid=None):     # every run fails, as a diverged one does
+        return [runner._failed_row(s, "FloatingPointError: the run diverged (test)") for s in specs]
 
     monkeypatch.setattr(runner, "execute_many", failing)
     study = calibrated.parent.parent / "study.yaml"
