@@ -5,8 +5,8 @@ shipped seed case (configs/s50-1-305.yaml, 13 spans) and for the paper's own 10-
 (start at x = 0, window spans 5-6), then the wall time of the whole
 `panto simulate configs/s50-1-305.yaml` process with warm caches (best of 3). Then the single run
 on an irregular seed line (dropper-length errors sd 5 mm and a 1.5 mm rms waviness over 1 - 10 m)
-against the regular one, both measured here, whole solve and time loop (best of 5 each,
-alternated).
+against the regular one, both measured here, whole solve and time loop (best of 6 each,
+alternated, each first in turn).
 
     python benchmarks/bench_simulate.py [--skip-reference]
 
@@ -89,8 +89,9 @@ def main() -> None:
                                                           "wavelength_max_m": 10.0, "seed": 2}}})
     v = cfg.run.speeds_km_h[0]
     best = {"regular": [float("inf")] * 3, "irregular": [float("inf")] * 3}
-    for _ in range(5):
-        for name, c in (("regular", cfg), ("irregular", irr)):
+    for k in range(6):
+        pair = (("regular", cfg), ("irregular", irr))
+        for name, c in (pair if k % 2 == 0 else pair[::-1]):     # each first in turn
             t0 = time.perf_counter()
             system = build_system(c, v)           # the catenary built (the irregular line's design included)
             t1 = time.perf_counter()
@@ -99,7 +100,7 @@ def main() -> None:
             b = best[name]
             best[name] = [min(b[0], t2 - t0), min(b[1], t2 - t1), min(b[2], res.loop_time_s)]
     r, i = best["regular"], best["irregular"]
-    print("irregular seed line against the regular one (single run, one core, best of 5):")
+    print("irregular seed line against the regular one (single run, one core, best of 6, each first in turn):")
     print(f"  build + solve {i[0]:.3f} s vs {r[0]:.3f} s ({i[0] / r[0]:.2f}x); solve {i[1]:.3f} s vs {r[1]:.3f} s "
           f"({i[1] / r[1]:.2f}x); time loop {i[2]:.3f} s vs {r[2]:.3f} s ({i[2] / r[2]:.2f}x)")
 
