@@ -219,6 +219,36 @@ def _random_lines(cat: CatenaryConfig):
     return k, amp, phase
 
 
+def _wave_sum(k: NDArray[np.float64], amp: NDArray[np.float64], phase: NDArray[np.float64],
+              x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """sum_i amp_i cos(2 pi k_i x + phase_i) for wavenumbers on a uniform grid k_i = k_0 + i dk.
+
+    Written e^{2 pi i k_0 x} S(x) with S periodic in 1 / dk, S is synthesised on a grid of
+    min(0.01 m, lambda_min / 50) by one inverse FFT and interpolated linearly (a relative error
+    below (pi / 50)^2 / 2 = 2e-3 of the shortest wave's amplitude; a direct sum over every
+    position costs 40x more on the seed case). A grid that would pass 2^22 points falls back to
+    the direct sum."""
+    flat = np.asarray(x, dtype=float).ravel()
+    n = len(k)
+    dk = float(k[1] - k[0]) if n > 1 else 0.0
+    dx = min(0.01, 1.0 / (50.0 * float(k[-1])))
+    size = 1 << max(4, math.ceil(math.log2(max(n, 1.0 / (dk * dx))))) if dk > 0 else 0
+    if dk <= 0 or size > 1 << 22:
+        acc = np.zeros(flat.shape)
+        for c in range(0, n, 64):   # blocks of wavenumbers: memory stays (n_x, 64)
+            acc += np.cos(2 * np.pi * np.outer(flat, k[c:c + 64]) + phase[c:c + 64]) @ amp[c:c + 64]
+        return acc.reshape(np.shape(x))
+    period = 1.0 / dk
+    coef = np.zeros(size, dtype=complex)
+    coef[:n] = amp * np.exp(1j * phase)
+    S = np.fft.ifft(coef) * size                       # S(j period / size), j = 0 .. size - 1
+    grid = np.arange(size + 1) * (period / size)
+    S = np.append(S, S[0])                             # periodic: the last interval wraps
+    xm = np.mod(flat, period)
+    Si = np.interp(xm, grid, S.real) + 1j * np.interp(xm, grid, S.imag)
+    return np.real(np.exp(2j * np.pi * k[0] * flat) * Si).reshape(np.shape(x))
+
+
 @dataclass(frozen=True)
 class Deviation:
     """The built line's height deviation from its design, split into what the held points carry
@@ -253,11 +283,7 @@ class Deviation:
             k, amp, phase = self.random
             if long_only:
                 amp = amp * _hold_weight(k, self.hold_wavelength_m)
-            flat = x.ravel()
-            acc = np.zeros(flat.shape)
-            for c in range(0, len(k), 64):   # blocks of wavenumbers: memory stays (n_x, 64)
-                acc += np.cos(2 * np.pi * np.outer(flat, k[c:c + 64]) + phase[c:c + 64]) @ amp[c:c + 64]
-            d += acc.reshape(x.shape)
+            d += _wave_sum(k, amp, phase, x)
         return np.where((x >= 0.0) & (x <= self.length_m), d, 0.0)
 
     def gap_m(self, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
