@@ -133,8 +133,8 @@ def verdict(share: float) -> str:
 def run(ctx, step) -> CalibrationOutcome:
     from pantocli.io.outcomes import write_calibration
     from pantocli.io.study_io import RunsTable, write_table
-    from pantocli.study.optimise import DESettings, minimise
-    from pantocli.study.steps import SimulatorMap, StudyError, _factor_table, close_manifest, open_manifest
+    from pantocli.study.optimise import DESettings
+    from pantocli.study.steps import _factor_table, close_manifest, minimise_on_simulator, open_manifest
 
     cfg = ctx.study.config
     folder, started = open_manifest(ctx, step)
@@ -146,12 +146,8 @@ def run(ctx, step) -> CalibrationOutcome:
     table = RunsTable(folder / "runs.csv", None, ctx.resume)
     settings = DESettings(strategy=step.strategy, mutation=step.mutation, recombination=step.recombination,
                           popsize=step.popsize, maxiter=step.maxiter, tol=step.tol, polish=False, seed=cfg.seed)
-    trials = SimulatorMap(obj, ctx.runner, table)
-    res = minimise(obj, list(zip(lo, hi, strict=True)), settings, workers=trials)
-    ctx.failures += trials.failed           # a failed trial is inf to DE, and a failed run of the study
-    if not np.isfinite(res.fun):
-        raise StudyError(f"{ctx.study.path}: steps ({step.folder}): the best misfit is not finite (every trial run "
-                         f"failed: see status and message in {folder / 'runs.csv'}); no calibrated piece is written")
+    res = minimise_on_simulator(ctx, obj, list(zip(lo, hi, strict=True)), settings, table, step,
+                                "the best misfit is not finite; no calibrated piece is written")
     best = {n: float(v) for n, v in zip(names, res.x, strict=True)}
     rows = list(table.rows.values())
     by_hash = {str(r["input_hash"]): r for r in rows}

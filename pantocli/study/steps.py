@@ -336,6 +336,19 @@ class SimulatorMap:
         return [self.objective.from_row(dict(by_hash[s.input_hash])) for s in specs]
 
 
+def minimise_on_simulator(ctx, objective, bounds, settings: DESettings, table: RunsTable, step, what: str):
+    """DE with every generation's trial vectors run through the study's runner (``SimulatorMap``);
+    failed trials count as failed runs of the study, and a search whose every trial failed is an
+    error (``what`` says what it leaves unwritten)."""
+    trials = SimulatorMap(objective, ctx.runner, table)
+    res = minimise(objective, bounds, settings, workers=trials)
+    ctx.failures += trials.failed       # a failed trial is inf to DE, and a failed run of the study
+    if not np.isfinite(res.fun):
+        raise StudyError(f"{ctx.study.path}: steps ({step.folder}): every trial run failed (see status and message "
+                         f"in {table.path}): {what}")
+    return res
+
+
 def _de_settings(step: OptimiseDEStep, seed: int) -> DESettings:
     return DESettings(strategy=step.strategy, mutation=step.mutation, recombination=step.recombination,
                       popsize=step.popsize, maxiter=step.maxiter, tol=step.tol, polish=step.polish, seed=seed)
@@ -387,12 +400,7 @@ def optimise_step(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | 
         sim = SimulatorObjective(ctx.base_dict, tuple((n, cfg.factor(n).path) for n in names), tuple(responses),
                                  step.response, step.minimise, cons, step.penalty, cfg.solver)
         table = RunsTable(folder / "runs.csv", None, ctx.resume)
-        trials = SimulatorMap(sim, ctx.runner, table)
-        res = minimise(sim, list(zip(lo, hi, strict=True)), settings, workers=trials)
-        ctx.failures += trials.failed       # a failed trial is inf to DE, and a failed run of the study
-        if not np.isfinite(res.fun):
-            raise StudyError(f"{ctx.study.path}: steps ({step.folder}): every trial run failed (see status and message "
-                             f"in {folder / 'runs.csv'}): no optimum")
+        res = minimise_on_simulator(ctx, sim, list(zip(lo, hi, strict=True)), settings, table, step, "no optimum")
     x = {n: float(v) for n, v in zip(names, res.x, strict=True)}
     optimum: dict[str, Any] = {
         "objective": step.objective, "response": step.response, "minimise": step.minimise, "x": x, "f": res.fun,
