@@ -26,6 +26,7 @@ import json
 import os
 import shutil
 import tempfile
+import time
 from collections.abc import Iterator
 from datetime import UTC, datetime
 from pathlib import Path
@@ -139,6 +140,7 @@ def result_folder(target: Path | str, info: dict[str, Any], what: str = "--out")
             public(stage, directory=True)
             yield stage
             write_marker(stage, info)
+            _pause_before_swap(stage)
             if target.is_dir() and _exchange(stage, target):
                 shutil.rmtree(stage)                  # now holds the previous run's folder
             else:
@@ -152,6 +154,19 @@ def result_folder(target: Path | str, info: dict[str, Any], what: str = "--out")
         except BaseException:
             shutil.rmtree(stage, ignore_errors=True)
             raise
+
+
+SWAP_PAUSE_ENV = "PANTOCLI_TEST_PAUSE_BEFORE_SWAP"
+
+
+def _pause_before_swap(stage: Path) -> None:
+    """A test hook: with ``PANTOCLI_TEST_PAUSE_BEFORE_SWAP=FILE`` in the environment, announce the
+    whole staging folder by creating FILE and wait 2 s before the swap, so that a test can kill
+    the run at exactly that moment (``tests/validation/test_result_folders.py``). Unset, nothing."""
+    flag = os.environ.get(SWAP_PAUSE_ENV)
+    if flag:
+        Path(flag).write_text(str(stage))
+        time.sleep(2.0)
 
 
 def marker_info(folder: Path) -> dict[str, Any]:

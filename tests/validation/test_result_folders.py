@@ -26,9 +26,9 @@ from tests.conftest import DATA, ROOT
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 
 
-def _panto(*args: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "pantocli.cli", *args], env=ENV, cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def _panto(*args: str, env: dict[str, str] | None = None) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "pantocli.cli", *args], env={**ENV, **(env or {})}, cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
 def _state(folder: Path) -> tuple[float, ...] | None:
@@ -98,6 +98,32 @@ def test_a_killed_run_leaves_the_previous_folder_or_the_new_one(tmp_path):
     assert last.wait(timeout=120) == 0
     assert _state(out) == (200.0,)
     assert not list(tmp_path.glob(".out.staging-*"))
+
+
+@pytest.mark.slow
+def test_a_kill_between_staging_and_swap_keeps_the_previous_folder(tmp_path):
+    """Both outcomes, each asserted rather than hoped for: the run's test hook pauses with its
+    staging folder whole and announced; a kill then leaves the previous folder as it was (the
+    staging folder beside it, whole, removed by the next run); left alone it swaps in the new one."""
+    out, flag = tmp_path / "out", tmp_path / "staged"
+    assert _panto("simulate", str(DATA / "tiny.yaml"), "--out", str(out), "--speed-km-h", "200",
+                  "--quiet").wait(120) == 0
+    env = {"PANTOCLI_TEST_PAUSE_BEFORE_SWAP": str(flag)}
+    proc = _panto("simulate", str(DATA / "tiny.yaml"), "--out", str(out), "--speed-km-h", "210", "--quiet", env=env)
+    deadline = time.time() + 120
+    while not flag.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert flag.exists(), "the run never reached its swap"
+    stage = Path(flag.read_text())
+    assert _state(stage) == (210.0,)                 # the staging folder is whole
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    assert _state(out) == (200.0,)                   # killed before the swap: the previous run, untouched
+    flag.unlink()
+    proc = _panto("simulate", str(DATA / "tiny.yaml"), "--out", str(out), "--speed-km-h", "220", "--quiet", env=env)
+    assert proc.wait(timeout=120) == 0               # not killed: the pause ends, the swap happens
+    assert _state(out) == (220.0,)
+    assert not list(tmp_path.glob(".out.staging-*")) and not list(tmp_path.glob(".out.lock"))
 
 
 def test_result_files_follow_the_umask(tmp_path):
