@@ -6,9 +6,13 @@ shipped seed case (configs/s50-1-305.yaml, 13 spans) and for the paper's own 10-
 `panto simulate configs/s50-1-305.yaml` process with warm caches (best of 3). Then the single run
 on an irregular seed line (dropper-length errors sd 5 mm and a 1.5 mm rms waviness over 1 - 10 m)
 against the regular one, both measured here, whole solve and time loop (best of 6 each,
-alternated, each first in turn).
+alternated, each first in turn). Then the overlap: the seed case's line as two tension sections
+with a three-span overlap (configs/s50-1-overlap-305.yaml): the time loop per step while the head
+runs under both wires (350 - 500 m: two contacts per step, each with its own column) against the
+same model's steps under one wire (100 - 250 m, the other section absent), and per step and per
+unknown-step against the plain line over the same stretch (best of 5 each, alternated).
 
-    python benchmarks/bench_simulate.py [--skip-reference]
+    python benchmarks/bench_simulate.py [--skip-reference] [--overlap-only]
 
 Not a test: nothing here asserts on time.
 """
@@ -56,9 +60,52 @@ def _time(fn, system, repeat):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--skip-reference", action="store_true")
+    ap.add_argument("--overlap-only", action="store_true")
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    if not args.overlap_only:
+        _seed_and_irregular(args)
+    _overlap()
+
+
+def _overlap() -> None:
+    over = load_config(ROOT / "configs" / "s50-1-overlap-305.yaml")
+    plain = load_config(ROOT / "configs" / "s50-1-305.yaml")
+    v = over.run.speeds_km_h[0]
+
+    def stretch(cfg, a, b):
+        return build_system(cfg.updated({"run.start_position_m": a, "run.end_position_m": b,
+                                         "run.window_spans": None, "run.window_m": [a, b]}), v)
+
+    runs = {"overlap line, under both wires (350 - 500 m)": stretch(over, 350.0, 500.0),
+            "overlap line, under one wire (100 - 250 m)": stretch(over, 100.0, 250.0),
+            "plain line (350 - 500 m)": stretch(plain, 350.0, 500.0)}
+    for s_ in runs.values():
+        simulate_fast(s_)      # compile or load the numba cache
+    best = dict.fromkeys(runs, float("inf"))
+    two = {}
+    for k in range(5):
+        order = list(runs.items()) if k % 2 == 0 else list(runs.items())[::-1]
+        for name, s_ in order:
+            res = simulate_fast(s_)
+            best[name] = min(best[name], res.loop_time_s / (len(res.t_s) - 1))
+            if res.wire_force_N is not None:
+                two[name] = int(((res.wire_force_N[:, 0, :] > 0).sum(axis=1) == 2).sum())
+    print("overlap (configs/s50-1-overlap-305.yaml, single run, one core, time loop per step, best of 5):")
+    names = list(runs)
+    for name in names:
+        s_ = runs[name]
+        extra = f", both wires in contact on {two[name]} steps" if name in two else ""
+        print(f"  {name}: {best[name] * 1e6:6.1f} us/step, {s_.n} unknowns "
+              f"({best[name] / s_.n * 1e9:5.2f} ns per unknown-step){extra}")
+    b, o, pl = (best[n] for n in names)
+    print(f"  ratio under both wires / under one wire (same model): {b / o:.2f}x per step")
+    print(f"  ratio overlap line / plain line over 350 - 500 m: {b / pl:.2f}x per step, "
+          f"{(b / runs[names[0]].n) / (pl / runs[names[2]].n):.2f}x per unknown-step")
+
+
+def _seed_and_irregular(args) -> None:
     for label, over in CASES.items():
         cfg = load_config(ROOT / "configs" / "s50-1-305.yaml", over)
         system = build_system(cfg, cfg.run.speeds_km_h[0])

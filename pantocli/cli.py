@@ -259,7 +259,7 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
             files += simulation_plots(stage)
     if not quiet:
         click.echo(f"{cfg.name}: {cfg.catenary.name} / {cfg.pantograph.name}, solver {solver}, "
-                   f"window spans {cfg.run.window_spans[0]}-{cfg.run.window_spans[1]}")
+                   f"window {cfg.run.window_label()}")
         click.echo(_stats_table(outcome))
         for sp in outcome.speeds:
             for p in sp.pantographs:

@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from pantocli.config.schema import SimulationConfig
+from pantocli.config.schema import LineConfig, SimulationConfig
 from pantocli.errors import PantoError
-from pantocli.model.catenary import build_catenary
+from pantocli.model.catenary import build_model
 from pantocli.model.system import build_system
 from pantocli.post.statistics import Statistics, checks, lowpass, statistics
 from pantocli.solve.common import SimulationResult
@@ -29,8 +29,11 @@ def stagger_m(config: SimulationConfig, x_m: NDArray[np.float64]) -> NDArray[np.
     """Lateral position of the contact point on the pan head [m]: the zig-zag of the contact wire,
     +stagger at even supports, -stagger at odd ones, straight between (geometry only)."""
     cat = config.catenary
-    s = cat.stagger_m
-    if cat.spans is None:
+    if isinstance(cat, LineConfig):   # a line of sections: the first section's stagger over the line's supports
+        s = cat.sections[0].catenary.stagger_m
+    else:
+        s = cat.stagger_m
+    if cat.spans is None and cat.span_length_m is not None:
         span = cat.span_length_m
         k = np.floor(np.asarray(x_m) / span)
         xi = np.asarray(x_m) / span - k
@@ -125,7 +128,7 @@ def simulate(config: SimulationConfig, solver: str = "fast", speeds_km_h: list[f
     long_work = solver == "reference" or unknowns * steps * len(speeds) > 5e7
     say = progress if (progress and long_work) else (lambda _m: None)
     say(f"building the catenary ({config.catenary.n_spans} spans, element {config.run.element_length_m:g} m)")
-    cat = build_catenary(config.catenary, config.run)
+    cat = build_model(config.catenary, config.run)
     out = []
     for v in speeds:
         say(f"simulating {v:g} km/h with the {solver} solver")
@@ -138,7 +141,7 @@ def simulate(config: SimulationConfig, solver: str = "fast", speeds_km_h: list[f
 
 
 def catenary_build_key(config: SimulationConfig) -> str:
-    """What :func:`build_catenary` depends on: the catenary and the run settings it reads."""
+    """What :func:`build_model` depends on: the catenary and the run settings it reads."""
     run = config.run
     payload = {"catenary": config.catenary.model_dump(mode="json"), "element_length_m": run.element_length_m,
                "gravity_m_s2": run.gravity_m_s2, "rayleigh_mass_1_s": run.rayleigh_mass_1_s,
@@ -150,8 +153,11 @@ def batch_key(config: SimulationConfig, speed_km_h: float) -> tuple:
     """Design points with equal keys share a mesh, speed, time step, integrator, train and run
     positions, and can go through the solver as lanes of one batch."""
     cat, run = config.catenary, config.run
-    mesh = ((cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m)) if cat.uniform_mesh
-            else tuple(cat.key_points_m()))
+    if isinstance(cat, LineConfig):
+        mesh = tuple((s.start_m, tuple(s.catenary.key_points_m())) for s in cat.sections)
+    else:
+        mesh = ((cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m)) if cat.uniform_mesh
+                else tuple(cat.key_points_m()))
     return (mesh, run.element_length_m, float(speed_km_h),
             run.time_step_s, run.integrator, run.hht_alpha if run.integrator == "hht" else 0.0,
             run.start_position_m, run.end_position_m, tuple(config.train.pantograph_offsets_m),
@@ -173,7 +179,7 @@ class ModelCache:
         if key in self.catenaries:
             self.catenaries.move_to_end(key)
             return self.catenaries[key]
-        cat = build_catenary(config.catenary, config.run)
+        cat = build_model(config.catenary, config.run)
         self.catenaries[key] = cat
         while len(self.catenaries) > self.size:
             self.catenaries.popitem(last=False)

@@ -23,7 +23,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from pantocli.config.schema import CatenaryConfig, PantographConfig, SimulationConfig
+from pantocli.config.schema import CatenaryConfig, LineConfig, PantographConfig, SimulationConfig
 from pantocli.config.tables import read_csv
 from pantocli.config.yamlio import clip, parse_yaml, read_yaml_mapping
 from pantocli.errors import ConfigError
@@ -74,6 +74,47 @@ def inline_profile(cat: Any, base_dir: Path, where: str) -> None:
                                                "deviation_mm": df["deviation_mm"].tolist()}}
 
 
+def inline_sections(cat: Any, base_dir: Path, where: str) -> None:
+    """Resolve the catenary pieces of a line's sections in place (``sections[i].catenary``: a piece
+    name, or a mapping with ``base`` and the fields that differ), found beside the file that names
+    them or among the shipped pieces."""
+    if not isinstance(cat, dict) or not isinstance(cat.get("sections"), list):
+        return
+    problems: list[str] = []
+    for i, sec in enumerate(cat["sections"]):
+        if not isinstance(sec, dict):
+            continue
+        ref = sec.get("catenary")
+        overrides: dict[str, Any] = {}
+        if isinstance(ref, dict):
+            if "base" not in ref:
+                try:
+                    inline_profile(ref, base_dir, where)
+                except ConfigError as exc:
+                    problems += exc.problems
+                continue
+            overrides = {k: v for k, v in ref.items() if k != "base"}
+            ref = ref["base"]
+        if not isinstance(ref, str):
+            problems.append(f"{where}: sections[{i}].catenary: expected a catenary file name or a mapping, given "
+                            f"{clip(ref)}")
+            continue
+        try:
+            piece_path = piece_file("catenary", ref, base_dir)
+            piece = read_yaml(piece_path)
+            if "sections" in piece:
+                raise ConfigError(f"sections[{i}].catenary: {ref!r} is itself a line of sections; a section is one "
+                                  "catenary")
+            inline_profile(piece, piece_path.parent, str(piece_path))
+            inline_profile(overrides, base_dir, where)
+        except ConfigError as exc:
+            problems += [f"{where}: {m}" if not m.startswith(where) else m for m in exc.problems]
+            continue
+        sec["catenary"] = _deep_merge(piece, overrides)
+    if problems:
+        raise ConfigError(problems)
+
+
 def resolve_run_dict(path: Path) -> tuple[dict[str, Any], dict[str, Path]]:
     """Read a run file and inline its catenary and pantograph pieces.
 
@@ -109,6 +150,8 @@ def resolve_run_dict(path: Path) -> tuple[dict[str, Any], dict[str, Path]]:
             try:
                 inline_profile(piece, piece_path.parent, str(piece_path))
                 inline_profile(overrides, path.parent, str(path))
+                inline_sections(piece, piece_path.parent, str(piece_path))
+                inline_sections(overrides, path.parent, str(path))
             except ConfigError as exc:
                 problems += exc.problems
                 continue
@@ -117,6 +160,7 @@ def resolve_run_dict(path: Path) -> tuple[dict[str, Any], dict[str, Path]]:
     if isinstance(data.get("catenary"), dict) and sources.get("catenary") == path and "base" not in (data.get("catenary") or {}):
         try:
             inline_profile(data["catenary"], path.parent, str(path))   # a catenary given inline
+            inline_sections(data["catenary"], path.parent, str(path))
         except ConfigError as exc:
             problems += exc.problems
     if problems:
@@ -229,7 +273,8 @@ def format_validation_error(exc: ValidationError, path: Path | str, model: type[
     for err in exc.errors():
         # a tagged union puts its tag in the location (steps[0].sobol.n): leave it out
         loc = [p for i, p in enumerate(err["loc"]) if not (i and isinstance(err["loc"][i - 1], int)
-                                                            and isinstance(p, str) and p in _UNION_TAGS)]
+                                                            and isinstance(p, str) and p in _UNION_TAGS)
+               and not (i == 1 and err["loc"][0] == "catenary" and p in ("section", "line"))]
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
@@ -310,6 +355,12 @@ def load_piece(path: Path | str, kind: str) -> BaseModel:
     data = read_yaml(path)
     if kind == "catenary":
         inline_profile(data, path.parent, "")
+        inline_sections(data, path.parent, str(path))
+        if "sections" in data:
+            try:
+                return LineConfig.model_validate(data)
+            except ValidationError as exc:
+                raise ConfigError(format_validation_error(exc, path, LineConfig)) from None
     try:
         return _PIECES[kind].model_validate(data)
     except ValidationError as exc:

@@ -11,9 +11,9 @@ from __future__ import annotations
 import itertools
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
@@ -120,8 +120,13 @@ class SpanConfig(_Frozen):
         default=None, description="Pre-sag at mid-span [m]; default: the catenary's.")
     support_height_m: _within(None, 5.0) = Field(
         default=0.0, description="Design height of the contact wire at the span's first support, relative to the "
-        "anchors' level [m] (+ up; a height change under a bridge, say); 0 for the first span (its first support "
-        "is the anchor).")
+        "line's working height [m] (+ up; a height change under a bridge, or an out-of-running wire raised towards "
+        "its anchor at an overlap); for the first span its first support is the anchor.")
+    dropper_heights_m: list[_within(None, 5.0)] | None = Field(
+        default=None, min_length=1, max_length=100,
+        description="Design height of the contact wire at each of the span's droppers [m] (an overlap's wire "
+        "leaving or joining the running height); default: the straight line between the span's support heights "
+        "less the pre-sag parabola.")
 
 
 class StitchWireConfig(_Frozen):
@@ -319,6 +324,10 @@ class CatenaryConfig(_Frozen):
                                                    description="Stretches of worn contact wire.")
     irregularity: IrregularityConfig | None = Field(default=None, description="Departures of the built line from "
                                                     "its design (height profile, random irregularity, dropper errors).")
+    last_anchor_height_m: _within(None, 5.0) = Field(
+        default=0.0, description="Design height of the contact wire at the far anchor, relative to the line's "
+        "working height [m] (a tension section ending at an overlap: its wire rises to its anchor); the first "
+        "anchor's is spans[0].support_height_m.")
 
     @model_validator(mode="before")
     @classmethod
@@ -341,9 +350,16 @@ class CatenaryConfig(_Frozen):
             if self.n_spans != len(self.spans):
                 problems.append(f"n_spans: {self.n_spans} does not match the {len(self.spans)} spans given; leave it "
                                 "out with spans")
-            if self.spans[0].support_height_m != 0.0:
-                problems.append(f"spans[0].support_height_m: the first span starts at the anchor, whose height is "
-                                f"the reference (0); given {self.spans[0].support_height_m:g} m")
+            for k, sp_ in enumerate(self.spans):
+                pos = sp_.dropper_positions_m or self.dropper_positions_m
+                if sp_.dropper_heights_m is not None and len(sp_.dropper_heights_m) != len(pos):
+                    problems.append(f"spans[{k}].dropper_heights_m: one height per dropper of the span ({len(pos)}), "
+                                    f"given {len(sp_.dropper_heights_m)}")
+                if sp_.dropper_heights_m is not None and sp_.presag_m is not None:
+                    problems.append(f"spans[{k}].presag_m: give dropper_heights_m or presag_m for a span, not both")
+        if self.last_anchor_height_m != 0.0 and self.spans is None:
+            problems.append(f"last_anchor_height_m: {self.last_anchor_height_m:g} m needs the line span by span "
+                            "(spans: the height of each support, the first anchor's with the first span)")
         for k, (length, pos, _, _, _) in enumerate(self.span_table()):
             where = f"spans[{k}].dropper_positions_m" if self.spans is not None else "dropper_positions_m"
             if any(b <= a for a, b in itertools.pairwise(pos)):
@@ -469,6 +485,163 @@ class CatenaryConfig(_Frozen):
         return self.spans is None and not self.point_masses and not self.worn_sections and self.stitch_wire is None
 
 
+_WIRE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,19}$")
+
+
+def _wire_name(v: str) -> str:
+    if not _WIRE_NAME.match(v):
+        raise ValueError("must be a short name for output columns (contact_force_N_<name>): a letter, then up to 19 "
+                         "letters, digits or _")
+    return v
+
+
+class SectionConfig(_Frozen):
+    """One tension section of a line: a catenary anchored at both ends, placed along the line."""
+
+    name: Annotated[str, AfterValidator(_wire_name)] = Field(
+        description="Names the section's wires in outputs (contact_force_N_<name>, uplift columns).")
+    start_m: _within(0, 1e6, strict_lo=False) = Field(description="Position of the section's first anchor along "
+                                                       "the line [m] (0 for the first section).")
+    catenary: CatenaryConfig = Field(description="The section as a catenary (a piece name, or a mapping with base "
+                                     "and the fields that differ): its spans from its first anchor, the anchor "
+                                     "spans and raised out-of-running supports included.")
+
+    @property
+    def end_m(self) -> float:
+        return self.start_m + self.catenary.length_m
+
+    @property
+    def supports_m(self) -> tuple[float, ...]:
+        return tuple(self.start_m + x for x in self.catenary.support_positions_m)
+
+
+_COINCIDE_M = 1e-3   # supports of two sections closer than this are one support of the line
+
+
+class LineConfig(_Frozen):
+    """A line of two or more tension sections, each joined to the next by an overlap: over the
+    spans both sections share, the ending section's contact wire rises towards its anchor and the
+    next section's comes down to working height; the pantograph runs under both."""
+
+    name: Label = Field(description="Label used in outputs.")
+    sections: list[SectionConfig] = Field(min_length=2, max_length=20, description="The tension sections in line "
+                                          "order.")
+
+    @model_validator(mode="after")
+    def _overlaps(self) -> LineConfig:
+        problems: list[str] = []
+        secs = self.sections
+        names = [s.name for s in secs]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            problems.append(f"sections: the names must differ (they name output columns); {dup[0]!r} is used twice")
+        if secs[0].start_m != 0.0:
+            problems.append(f"sections[0].start_m: the line starts at the first section's first anchor: 0, given "
+                            f"{secs[0].start_m:g} m")
+        for i in range(1, len(secs)):
+            a, b = secs[i - 1], secs[i]
+            both = [x for x in a.supports_m[1:-1] if any(abs(x - y) <= _COINCIDE_M for y in b.supports_m[1:-1])]
+            if b.start_m >= a.end_m - _COINCIDE_M or len(both) < 2:
+                problems.append(f"sections[{i}].start_m: section {b.name} ({b.start_m:g} - {b.end_m:g} m) does not "
+                                f"overlap section {a.name} ({a.start_m:g} - {a.end_m:g} m): consecutive sections must "
+                                "share at least two supports that hold both wires (an overlap of one span or more, "
+                                "plus the anchor spans)")
+                continue
+            if b.start_m <= a.start_m + _COINCIDE_M or b.end_m <= a.end_m + _COINCIDE_M:
+                problems.append(f"sections[{i}].start_m: section {b.name} ({b.start_m:g} - {b.end_m:g} m) must start "
+                                f"after and end after section {a.name} ({a.start_m:g} - {a.end_m:g} m)")
+                continue
+            if i >= 2 and b.start_m < secs[i - 2].end_m - _COINCIDE_M:
+                problems.append(f"sections[{i}].start_m: section {b.name} starts at {b.start_m:g} m, before section "
+                                f"{secs[i - 2].name} ends ({secs[i - 2].end_m:g} m): an overlap joins two sections, "
+                                "not three")
+            # over the common stretch the two span lists must be the same supports
+            lo, hi = b.start_m, a.end_m
+            sa = [x for x in a.supports_m if lo - _COINCIDE_M <= x <= hi + _COINCIDE_M]
+            sb = [x for x in b.supports_m if lo - _COINCIDE_M <= x <= hi + _COINCIDE_M]
+            if len(sa) != len(sb) or any(abs(x - y) > _COINCIDE_M for x, y in zip(sa, sb, strict=False)):
+                problems.append(f"sections[{i}].catenary.spans: over the stretch both sections share ({lo:g} - "
+                                f"{hi:g} m) their supports differ: section {a.name} has "
+                                f"{', '.join(f'{x:g}' for x in sa)} m, section {b.name} "
+                                f"{', '.join(f'{x:g}' for x in sb)} m; an overlap's supports hold both wires")
+                continue
+            # at the supports that hold both wires, neither wire may hang below working height
+            for sec, k0 in ((a, i - 1), (b, i)):
+                hts = _support_heights(sec.catenary)
+                for k, x in enumerate(sec.supports_m):
+                    if any(abs(x - y) <= _COINCIDE_M for y in both) and hts[k] < 0.0:
+                        field = (f"sections[{k0}].catenary.spans[{k}].support_height_m" if k < len(hts) - 1
+                                 else f"sections[{k0}].catenary.last_anchor_height_m")
+                        problems.append(f"{field}: {hts[k]:g} m at x = {x:g} m, a support of the overlap of "
+                                        f"{a.name} and {b.name}: a wire there must not hang below working height "
+                                        "(0); an out-of-running wire is raised (typically 0.1 - 0.5 m at the "
+                                        "last support)")
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self
+
+    @property
+    def length_m(self) -> float:
+        return max(s.end_m for s in self.sections)
+
+    @property
+    def support_positions_m(self) -> tuple[float, ...]:
+        """The line's supports: every section's, a support shared by two sections counted once [m]."""
+        out: list[float] = []
+        for x in sorted(x for s in self.sections for x in s.supports_m):
+            if not out or x - out[-1] > _COINCIDE_M:
+                out.append(x)
+        return tuple(out)
+
+    @property
+    def n_spans(self) -> int:
+        return len(self.support_positions_m) - 1
+
+    @property
+    def anchors_m(self) -> list[tuple[str, float]]:
+        """Every section's two anchors: (section name, position [m])."""
+        return [(s.name, x) for s in self.sections for x in (s.start_m, s.end_m)]
+
+    @property
+    def slowest(self) -> CatenaryConfig:
+        """The section whose contact wire carries waves slowest (the speed limits are its)."""
+        return min((s.catenary for s in self.sections), key=lambda c: c.contact_wire.wave_speed_m_s)
+
+    @property
+    def contact_wire(self) -> WireConfig:
+        return self.slowest.contact_wire
+
+    @property
+    def messenger_wire(self) -> WireConfig:
+        return self.slowest.messenger_wire
+
+    # a line as a whole has none of these (its sections do): what the code asks of any catenary
+    irregularity: ClassVar[None] = None
+    spans: ClassVar[None] = None
+    span_length_m: ClassVar[None] = None
+    uniform_mesh: ClassVar[bool] = False
+    stitch_wire: ClassVar[None] = None
+
+
+def _support_heights(cat: CatenaryConfig) -> list[float]:
+    return [row[4] for row in cat.span_table()] + [cat.last_anchor_height_m]
+
+
+def sections_of(cat: CatenaryConfig | LineConfig) -> list[tuple[str, float, CatenaryConfig]]:
+    """(name, start [m], catenary) of every tension section of a line; a catenary alone is one."""
+    if isinstance(cat, LineConfig):
+        return [(s.name, s.start_m, s.catenary) for s in cat.sections]
+    return [("", 0.0, cat)]
+
+
+def _line_tag(v) -> str:
+    return "line" if isinstance(v, LineConfig) or (isinstance(v, dict) and "sections" in v) else "section"
+
+
+AnyLine = Annotated[Annotated[CatenaryConfig, Tag("section")] | Annotated[LineConfig, Tag("line")],
+                    Discriminator(_line_tag)]
+
+
 class AerodynamicConfig(_Frozen):
     """Aerodynamic uplift F = a v^2 + b v + c, v in m/s, acting on the static-force mass."""
 
@@ -545,8 +718,12 @@ class RunSettings(_Frozen):
                                                                 "coefficient [1/s].")
     rayleigh_stiffness_s: _within(0, 1.0, strict_lo=False) = Field(default=0.0, description="Rayleigh stiffness "
                                                                    "coefficient [s] (wires and supports, droppers excluded).")
-    window_spans: tuple[int, int] = Field(description="First and last span of the evaluation window, "
-                                          "1-based, inclusive.")
+    window_spans: tuple[int, int] | None = Field(default=None, description="First and last span of the evaluation "
+                                                 "window, 1-based, inclusive (the line's spans: an overlap's "
+                                                 "shared supports count once).")
+    window_m: tuple[_within(0, 1e6, strict_lo=False), _within(0, 1e6, strict_lo=False)] | None = Field(
+        default=None, description="The evaluation window as positions along the line [m] (instead of window_spans), "
+        "e.g. an overlap's stretch.")
     filter_cutoff_Hz: _within(0, 1e4) = Field(default=20.0, description="Low-pass cutoff [Hz].")
     filter_order: Annotated[int, Field(ge=1, le=12)] = Field(
         default=6, description="Order of the Butterworth prototype, applied forward and backward "
@@ -559,13 +736,30 @@ class RunSettings(_Frozen):
     gravity_m_s2: _within(0.1, 100.0, strict_lo=False) = Field(default=9.81, description="Gravitational "
                                                                "acceleration [m/s^2].")
 
+    @model_validator(mode="after")
+    def _one_window(self) -> RunSettings:
+        if (self.window_spans is None) == (self.window_m is None):
+            raise ValueError("window_spans: give the evaluation window as window_spans (first and last span) or as "
+                             "window_m (from and to [m]), one of them")
+        if self.window_m is not None and self.window_m[1] <= self.window_m[0]:
+            raise ValueError(f"window_m: [{self.window_m[0]:g}, {self.window_m[1]:g}] must run forward (from < to)")
+        return self
+
+    def window_label(self) -> str:
+        """The window as a reader sees it: ``spans 9-10`` or ``350-500 m``."""
+        if self.window_spans is not None:
+            return f"spans {self.window_spans[0]}-{self.window_spans[1]}"
+        assert self.window_m is not None
+        return f"{self.window_m[0]:g}-{self.window_m[1]:g} m"
+
 
 class SimulationConfig(_Frozen):
     """Everything one simulation needs, with the pieces resolved."""
 
     name: RunName = Field(description="Names the result folder results/<name>: letters, digits and . _ + -, "
                           "not starting with a dot.")
-    catenary: CatenaryConfig
+    catenary: AnyLine = Field(description="The catenary (one tension section), or a line of tension sections "
+                              "joined by overlaps (a mapping with sections).")
     pantograph: PantographConfig
     train: TrainConfig = Field(default_factory=TrainConfig)
     run: RunSettings
@@ -576,14 +770,28 @@ class SimulationConfig(_Frozen):
         (the loader reads the field to name the file or option the value came from)."""
         cat, run = self.catenary, self.run
         problems: list[str] = []
-        first, last = run.window_spans
-        if not (1 <= first <= last <= cat.n_spans):
-            # the checks below measure from the window: they would only repeat this
-            raise ValueError(f"run.window_spans: [{first}, {last}] is outside the line: allowed 1 <= first <= last "
-                             f"<= catenary.n_spans ({cat.n_spans})")
-        end = cat.length_m if run.end_position_m is None else run.end_position_m
         sup = cat.support_positions_m
-        win_a, win_b = sup[first - 1], sup[last]
+        if run.window_spans is not None:
+            first, last = run.window_spans
+            if not (1 <= first <= last <= cat.n_spans):
+                # the checks below measure from the window: they would only repeat this
+                raise ValueError(f"run.window_spans: [{first}, {last}] is outside the line: allowed 1 <= first <= "
+                                 f"last <= catenary.n_spans ({cat.n_spans})")
+            win_a, win_b = sup[first - 1], sup[last]
+        else:
+            assert run.window_m is not None
+            win_a, win_b = run.window_m
+            if win_b > cat.length_m:
+                raise ValueError(f"run.window_m: [{win_a:g}, {win_b:g}] m ends beyond the line (0 - {cat.length_m:g} m)")
+        if isinstance(cat, LineConfig):
+            inside = [(n, x) for n, x in cat.anchors_m if win_a + _COINCIDE_M < x < win_b - _COINCIDE_M]
+            if inside:
+                wfield = "run.window_spans" if run.window_spans is not None else "run.window_m"
+                problems.append(f"{wfield}: the window {win_a:g} - {win_b:g} m holds the anchor of section "
+                                f"{inside[0][0]} at {inside[0][1]:g} m: an anchor is no place to judge contact (the "
+                                "pantograph runs under the other section's wire there); move the window onto the "
+                                "overlap's spans or off it")
+        end = cat.length_m if run.end_position_m is None else run.end_position_m
         if run.start_position_m > win_a:
             problems.append(f"run.start_position_m: {run.start_position_m:g} m lies after the window's start "
                             f"({win_a:g} m); start earlier or move run.window_spans")
@@ -602,7 +810,7 @@ class SimulationConfig(_Frozen):
             problems.append(f"run.speeds_km_h: {too_fast[0]:g} km/h is at or above the contact wire's wave speed "
                             f"({c * 3.6:.0f} km/h = sqrt(T / rho)): the model does not hold there; EN 50119 asks "
                             f"for at most 70 % ({0.7 * c * 3.6:.0f} km/h)")
-        gaps = _gaps_m(cat)
+        gaps = [g for _, _, c in sections_of(cat) for g in _gaps_m(c)]
         if run.element_length_m > min(gaps) + 1e-12:
             problems.append(f"run.element_length_m: {run.element_length_m:g} m is longer than the shortest gap "
                             f"between supports and droppers ({min(gaps):g} m): the mesh could not honour it; allowed "
@@ -610,7 +818,7 @@ class SimulationConfig(_Frozen):
         if problems:
             raise ValueError("\n".join(problems))
         v_max = max(run.speeds_km_h) / 3.6
-        h_min = _min_element_m(cat, run.element_length_m)
+        h_min = min(_min_element_m(c, run.element_length_m) for _, _, c in sections_of(cat))
         dt_mesh = h_min / v_max
         dt_filter = 1.0 / (20.0 * run.filter_cutoff_Hz)
         if run.time_step_s > dt_mesh:
@@ -623,7 +831,8 @@ class SimulationConfig(_Frozen):
                             f"({run.time_step_s:g} s): a period at the cutoff needs 20 steps, so at most "
                             f"{1.0 / (20.0 * run.time_step_s):.3g} Hz (or a time step of at most {dt_filter:.3g} s)")
         # the size of the problem: unknowns and steps (a slipped exponent is hours or a MemoryError)
-        nodes = sum(max(1, math.ceil(g / run.element_length_m - 1e-9)) for g in _all_gaps_m(cat)) + 1
+        nodes = sum(sum(max(1, math.ceil(g / run.element_length_m - 1e-9)) for g in _all_gaps_m(c)) + 1
+                    for _, _, c in sections_of(cat))
         if 4 * nodes > MAX_UNKNOWNS:
             problems.append(f"run.element_length_m: {run.element_length_m:g} m on {cat.n_spans} spans makes "
                             f"{4 * nodes:,} unknowns; allowed at most {MAX_UNKNOWNS:,} (fewer catenary.n_spans or a "

@@ -25,6 +25,12 @@ def time_history_frame(outcome: SimulationOutcome, sp: SpeedOutcome) -> dict[str
         cols[f"contact_force_filtered_N{sfx}"] = sp.filtered_N[:, p]
         cols[f"head_displacement_m{sfx}"] = res.head_displacement_m[:, p]
         cols[f"lateral_position_m{sfx}"] = stagger_m(outcome.config, res.position_m[:, p])
+        # a line of tension sections: each wire's share of the force and its height under the head
+        # (empty where the wire does not reach the head)
+        for w, name in enumerate(res.wire_names):
+            cols[f"contact_force_N_{name}{sfx}"] = res.wire_force_N[:, p, w]
+        for w, name in enumerate(res.wire_names):
+            cols[f"wire_height_m_{name}{sfx}"] = res.wire_height_m[:, p, w]
     return cols
 
 
@@ -35,11 +41,19 @@ def time_history_name(outcome: SimulationOutcome, speed_km_h: float, stem: str =
 
 
 def support_uplift_frame(sp: SpeedOutcome) -> dict[str, Any]:
-    """Contact-wire rise above its static position at every steady arm (anchors left out) [mm]."""
+    """Contact-wire rise above its static position at every steady arm (anchors left out) [mm];
+    on a line of tension sections one column per wire at every support, named by its section
+    (``uplift_mm_at_400m_A``: an overlap's supports hold both wires)."""
     res = sp.result
     cols: dict[str, Any] = {"time_s": res.t_s}
-    for j, x in enumerate(res.support_x_m[1:-1], start=1):
-        cols[f"uplift_mm_at_{x:g}m"] = (res.support_height_m[:, j] - res.support_height_m[0, j]) * 1e3
+    wire = res.support_wire or ("",) * len(res.support_x_m)
+    for j, x in enumerate(res.support_x_m):
+        first = j == 0 or wire[j - 1] != wire[j]
+        last = j == len(wire) - 1 or wire[j + 1] != wire[j]
+        if first or last:
+            continue
+        sfx = f"_{wire[j]}" if wire[j] else ""
+        cols[f"uplift_mm_at_{x:g}m{sfx}"] = (res.support_height_m[:, j] - res.support_height_m[0, j]) * 1e3
     return cols
 
 

@@ -1,10 +1,11 @@
 """Catenary finite element model: mesh, assembly, and the static pre-sag design.
 
-Unknowns, node by node: ``[w_c, theta_c, w_m, theta_m]`` -- contact-wire height above its design
-(straight, level) line [m] and slope, messenger height above its straight line through the support
+Unknowns, node by node: ``[w_c, theta_c, w_m, theta_m]`` -- contact-wire height above the line's
+working height (the straight, level line through the anchors unless an anchor is raised) [m] and slope, messenger height above its straight line through the support
 points (``encumbrance_m`` above the contact wire) [m] and slope. This ordering makes every catenary
 matrix banded with half-bandwidth 5. The heights of both wires are fixed at the two anchors (x = 0
-and x = length); those unknowns are removed, which keeps the band.
+and x = length; the contact wire's at its anchors' design heights, the load carrying the
+prescribed height of a raised one); those unknowns are removed, which keeps the band.
 
 Pre-sag (the static design replacing the seed paper's 10 s free fall under gravity):
 1. hold the contact wire at its target profile at every dropper and (for preloaded steady arms)
@@ -25,7 +26,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from pantocli.config.schema import CatenaryConfig, RunSettings
+from pantocli.config.schema import CatenaryConfig, LineConfig, RunSettings
 from pantocli.errors import ModelError
 from pantocli.model import beam
 from pantocli.model.line import (
@@ -65,6 +66,19 @@ def _assemble_elements(h, dofs, EI, T, mu, g, n_dof):
 
 
 @dataclass(frozen=True)
+class ContactWire:
+    """One tension section's contact wire in a model: its nodes in the model's mesh and its extent."""
+
+    name: str            # the section's name ("" for a catenary of one section)
+    node0: int           # its nodes are node0 .. node1 - 1 of the model's mesh
+    node1: int
+    x0_m: float          # its anchors along the line [m]
+    x1_m: float
+    h0_m: float = 0.0    # the contact wire's height at its anchors [m] (fixed unknowns: raised at an overlap)
+    h1_m: float = 0.0
+
+
+@dataclass(frozen=True)
 class CatenaryModel:
     """Assembled catenary on the free unknowns, in static equilibrium at its design.
 
@@ -90,6 +104,30 @@ class CatenaryModel:
     deviation: Deviation | None = None     # the built line's departures from its design (None: as designed)
     n_stitch: int = 0                      # unknowns of stitch wires (after the nodes': the matrices are not banded)
     stitch_node: NDArray[np.int64] | None = None   # (n_stitch,) the node each stitch-wire unknown sits at
+    wires: tuple[ContactWire, ...] = ()    # the contact wires, one per tension section (() : one, the mesh's)
+    anchor_heights_m: tuple[float, float] = (0.0, 0.0)   # a catenary's contact-wire height at its two anchors
+    node_key: NDArray[np.float64] | None = None    # (n,) of a line of sections: each unknown's place in node order
+
+    @property
+    def contact_wires(self) -> tuple[ContactWire, ...]:
+        """Every contact wire the pantograph can touch (a catenary alone: its one wire)."""
+        if self.wires:
+            return self.wires
+        x = self.mesh.x_m
+        return (ContactWire("", 0, self.mesh.n_nodes, float(x[0]), float(x[-1]), *self.anchor_heights_m),)
+
+    def unknown_node_key(self) -> NDArray[np.float64]:
+        """Each free unknown's place when numbered node by node (a stitch wire's unknowns just after
+        the node they sit at): the renumbering that makes a stitched catenary banded."""
+        if self.node_key is not None:
+            return self.node_key
+        glob = self.free
+        n_node_dof = DOF_PER_NODE * self.mesh.n_nodes
+        key = (glob // DOF_PER_NODE).astype(float)
+        is_node = glob < n_node_dof
+        if self.stitch_node is not None and self.n_stitch:
+            key[~is_node] = self.stitch_node[glob[~is_node] - n_node_dof] + 0.5
+        return key
 
     @property
     def banded(self) -> bool:
@@ -286,6 +324,10 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
     K0 = K0_all[free][:, free].tocsr()
     C = (run.rayleigh_mass_1_s * M + run.rayleigh_stiffness_s * K0).tocsr()
     f = f_all[free]
+    end_c = DOF_PER_NODE * mesh.support_nodes[[0, -1]] + WC
+    h_end = held_target[mesh.support_nodes[[0, -1]]]
+    if np.any(h_end != 0.0):   # raised anchors (a section ending at an overlap): prescribed heights
+        f = f - K_all[free][:, end_c] @ h_end
     u_static = spla.spsolve(K.tocsc(), f)
     support_c = gmap[DOF_PER_NODE * mesh.support_nodes + WC]
     return CatenaryModel(
@@ -293,4 +335,54 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
         dropper_m=gmap[dm_g], dropper_c=gmap[dc_g], dropper_e0_m=e0, dropper_k_N_m=kd,
         dropper_force_N=f_drop, support_c=support_c, u_static=u_static, target_contact_m=held_target,
         deviation=dev, n_stitch=st_rows, stitch_node=np.array(st_node, dtype=np.int64),
+        anchor_heights_m=(float(h_end[0]), float(h_end[1])),
     )
+
+
+def build_line(line: LineConfig, run: RunSettings) -> CatenaryModel:
+    """A line of tension sections: each section's catenary built on its own (its static design
+    exact, out-of-running parts included) and placed along the line. The sections share no
+    unknown (their wires meet only through the pantograph), so the matrices are block-diagonal:
+    each block banded, and the whole banded with the same half-bandwidth."""
+    parts = [build_catenary(s.catenary, run) for s in line.sections]
+    kd = {p.dropper_k_N_m for p in parts}
+    if len(kd) > 1:
+        raise ModelError("the sections' droppers must have one stiffness (the solvers take one dropper stiffness "
+                         f"per line); given {sorted(kd)} N/m", field="catenary.sections")
+    off = np.cumsum([0] + [p.n for p in parts])                 # free-unknown offset of each section
+    goff = np.cumsum([0] + [len(p.gmap) for p in parts])        # global-unknown offset
+    noff = np.cumsum([0] + [p.mesh.n_nodes for p in parts])     # node offset
+
+    def shift(a, o):
+        return np.where(a >= 0, a + o, -1)
+
+    mesh = Mesh(x_m=np.concatenate([p.mesh.x_m + s.start_m for p, s in zip(parts, line.sections, strict=True)]),
+                dropper_nodes=np.concatenate([p.mesh.dropper_nodes + noff[i] for i, p in enumerate(parts)]),
+                support_nodes=np.concatenate([p.mesh.support_nodes + noff[i] for i, p in enumerate(parts)]))
+    keys = np.concatenate([p.unknown_node_key() + noff[i] for i, p in enumerate(parts)])
+    wires = tuple(ContactWire(s.name, int(noff[i]), int(noff[i + 1]), s.start_m, s.end_m, *parts[i].anchor_heights_m)
+                  for i, s in enumerate(line.sections))
+    n_stitch = sum(p.n_stitch for p in parts)
+    return CatenaryModel(
+        mesh=mesh, free=np.concatenate([p.free + goff[i] for i, p in enumerate(parts)]),
+        gmap=np.concatenate([shift(p.gmap, off[i]) for i, p in enumerate(parts)]),
+        M=sp.block_diag([p.M for p in parts], format="csr"), K=sp.block_diag([p.K for p in parts], format="csr"),
+        K0=sp.block_diag([p.K0 for p in parts], format="csr"), C=sp.block_diag([p.C for p in parts], format="csr"),
+        f=np.concatenate([p.f for p in parts]),
+        dropper_m=np.concatenate([p.dropper_m + off[i] for i, p in enumerate(parts)]),
+        dropper_c=np.concatenate([p.dropper_c + off[i] for i, p in enumerate(parts)]),
+        dropper_e0_m=np.concatenate([p.dropper_e0_m for p in parts]), dropper_k_N_m=parts[0].dropper_k_N_m,
+        dropper_force_N=np.concatenate([p.dropper_force_N for p in parts]),
+        support_c=np.concatenate([shift(p.support_c, off[i]) for i, p in enumerate(parts)]),
+        u_static=np.concatenate([p.u_static for p in parts]),
+        target_contact_m=np.concatenate([p.target_contact_m for p in parts]),
+        deviation=None, n_stitch=n_stitch,
+        stitch_node=(np.concatenate([p.stitch_node + noff[i] for i, p in enumerate(parts) if p.stitch_node is not None])
+                     if n_stitch else None),
+        wires=wires, node_key=keys,
+    )
+
+
+def build_model(cat: CatenaryConfig | LineConfig, run: RunSettings) -> CatenaryModel:
+    """The catenary of a run: one tension section, or a line of them."""
+    return build_line(cat, run) if isinstance(cat, LineConfig) else build_catenary(cat, run)

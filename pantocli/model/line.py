@@ -92,13 +92,14 @@ def dropper_positions_m(cat: CatenaryConfig) -> NDArray[np.float64]:
 
 
 def support_heights_m(cat: CatenaryConfig) -> NDArray[np.float64]:
-    """Design height of the contact wire at every support, anchors (0) included [m]."""
-    return np.array([row[4] for row in cat.span_table()] + [0.0])
+    """Design height of the contact wire at every support, anchors included [m]."""
+    return np.array([row[4] for row in cat.span_table()] + [cat.last_anchor_height_m])
 
 
 def target_profile(cat: CatenaryConfig, x_m: NDArray[np.float64]) -> NDArray[np.float64]:
     """Designed contact-wire height [m]: in each span a parabola with the span's pre-sag at
-    mid-span, on the straight line between its supports' design heights."""
+    mid-span, on the straight line between its supports' design heights; in a span given its
+    dropper heights, the straight lines through the supports' and droppers' heights."""
     if cat.spans is None:
         assert cat.span_length_m is not None
         xi = np.mod(x_m, cat.span_length_m) / cat.span_length_m
@@ -109,7 +110,15 @@ def target_profile(cat: CatenaryConfig, x_m: NDArray[np.float64]) -> NDArray[np.
     xi = (np.asarray(x_m) - sup[k]) / length
     h = support_heights_m(cat)
     presag = np.array([row[3] for row in cat.span_table()])[k]
-    return h[k] + (h[k + 1] - h[k]) * xi - presag * 4 * xi * (1 - xi)
+    out = h[k] + (h[k + 1] - h[k]) * xi - presag * 4 * xi * (1 - xi)
+    for j, span in enumerate(cat.spans):
+        if span.dropper_heights_m is None:
+            continue
+        inside = k == j
+        pos = span.dropper_positions_m or cat.dropper_positions_m
+        out[inside] = np.interp(np.asarray(x_m)[inside] - sup[j], [0.0, *pos, span.length_m],
+                                [h[j], *span.dropper_heights_m, h[j + 1]])
+    return out
 
 
 def messenger_reference_m(cat: CatenaryConfig, x_m: NDArray[np.float64]) -> NDArray[np.float64]:

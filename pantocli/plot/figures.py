@@ -17,8 +17,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from pantocli.config.schema import CatenaryConfig
-from pantocli.post.statistics import EN50119_MAX_N
+from pantocli.config.schema import SimulationConfig
+from pantocli.post.statistics import EN50119_MAX_N, window_m
 
 SIM_SIZE_IN = (11.0, 8.0)
 SMALL_SIZE_IN = (8.0, 5.0)
@@ -35,8 +35,9 @@ def simulation_figure(summary: dict[str, Any], speed: dict[str, Any], th: pd.Dat
     """Contact force against position (raw, filtered, window, Fm +/- 3 sigma, EN 50119 limit), head
     displacement and contact-wire uplift at the supports underneath."""
     cfg = summary["config"]
-    sup = CatenaryConfig.model_validate(cfg["catenary"]).support_positions_m
-    w0, w1 = cfg["run"]["window_spans"]
+    sim = SimulationConfig.model_validate(cfg)
+    sup = sim.catenary.support_positions_m
+    win_a, win_b = window_m(sim)
     n_pan = len(speed["pantographs"])
     sfx = f"_p{p + 1}" if n_pan > 1 else ""
     st = speed["pantographs"][p]["statistics"]
@@ -46,7 +47,12 @@ def simulation_figure(summary: dict[str, Any], speed: dict[str, Any], th: pd.Dat
     a1.plot(x[on_line], th[f"contact_force_N{sfx}"].to_numpy()[on_line], color="0.7", lw=0.6, label="contact force")
     a1.plot(x[on_line], th[f"contact_force_filtered_N{sfx}"].to_numpy()[on_line], color="C0", lw=1.2,
             label=f"filtered 0-{cfg['run']['filter_cutoff_Hz']:g} Hz")
-    a1.axvspan(sup[w0 - 1], sup[w1], color="C2", alpha=0.12, label=f"window (spans {w0}-{w1})")
+    a1.axvspan(win_a, win_b, color="C2", alpha=0.12, label=f"window ({sim.run.window_label()})")
+    wires = [c[len("contact_force_N_"):len(c) - len(sfx)] for c in th.columns
+             if c.startswith("contact_force_N_") and c.endswith(sfx) and not c.startswith("contact_force_N_p")]
+    for k, name in enumerate(wires):   # a line of tension sections: each wire's share (unfiltered)
+        a1.plot(x[on_line], th[f"contact_force_N_{name}{sfx}"].to_numpy()[on_line], color=f"C{5 + k}", lw=0.7,
+                label=f"wire {name}")
     fm, sd = st["mean_contact_force_N"], st["std_contact_force_N"]
     a1.axhline(fm, color="C1", lw=1.2, label=f"Fm = {fm:.1f} N")
     for v in (fm + 3 * sd, fm - 3 * sd):
@@ -62,8 +68,15 @@ def simulation_figure(summary: dict[str, Any], speed: dict[str, Any], th: pd.Dat
     a1.set_title(f"{cfg['name']}: {speed['speed_km_h']:g} km/h, pantograph {p + 1} -- sigma = {sd:.1f} N, "
                  f"Fm +/- 3 sigma = {fm + 3 * sd:.0f} / {fm - 3 * sd:.0f} N")
     a1.legend(loc="upper right", fontsize=7, ncol=3)
-    a2.plot(x[on_line], 1e3 * th[f"head_displacement_m{sfx}"].to_numpy()[on_line], color="C4", lw=1.0)
-    a2.set_ylabel("head height [mm]")
+    a2.plot(x[on_line], 1e3 * th[f"head_displacement_m{sfx}"].to_numpy()[on_line], color="C4", lw=1.0,
+            label="head" if wires else None)
+    for k, name in enumerate(wires):
+        h = 1e3 * th[f"wire_height_m_{name}{sfx}"].to_numpy()[on_line]
+        a2.plot(x[on_line], h, color=f"C{5 + k}", lw=0.8, ls="--", label=f"wire {name}")
+    if wires:
+        a2.set_ylim(-50.0, max(150.0, 1.2e3 * float(np.nanmax(th[f"head_displacement_m{sfx}"].to_numpy()))))
+        a2.legend(loc="upper right", fontsize=7, ncol=3)
+    a2.set_ylabel("head height [mm]" if not wires else "height [mm]")
     lead_x = th["position_m" + ("_p1" if n_pan > 1 else "")].to_numpy()
     for c in uplift.columns[1:]:
         a3.plot(lead_x, uplift[c].to_numpy(), lw=0.8)

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from pantocli.config.schema import RunSettings
 from pantocli.errors import ConfigError
 from pantocli.io.figures import figure_bytes
 from pantocli.plot import figures
@@ -152,9 +153,15 @@ def _read_json(p: Path) -> Any:
 
 def _model_data(r: Report, cfg: dict[str, Any]) -> None:
     cat, pan, run = cfg["catenary"], cfg["pantograph"], cfg["run"]
+    line = cat["name"]
+    if "sections" in cat:      # a line of tension sections: the rows below are the first section's
+        line += " (tension sections " + ", ".join(
+            f"{s['name']} {s['start_m']:g} m - {s['start_m'] + sum(p['length_m'] for p in s['catenary']['spans']):g} m"
+            if s["catenary"].get("spans") else s["name"] for s in cat["sections"]) + "; below: the first's data)"
+        cat = cat["sections"][0]["catenary"]
     cw, mw = cat["contact_wire"], cat["messenger_wire"]
     rows = [
-        ("line", cat["name"]),
+        ("line", line),
         ("spans x length", f"{cat['n_spans']} x {cat['span_length_m']:g} m" if cat.get("spans") is None else
          f"{len(cat['spans'])} spans of {min(s['length_m'] for s in cat['spans']):g} - "
          f"{max(s['length_m'] for s in cat['spans']):g} m"),
@@ -168,7 +175,7 @@ def _model_data(r: Report, cfg: dict[str, Any]) -> None:
         ("stiffnesses", f"{pan['stiffnesses_N_m']} N/m"), ("dampings", f"{pan['dampings_Ns_m']} N s/m"),
         ("static force", f"{pan['static_force_N']:g} N on mass {pan['static_force_mass'] + 1}"),
         ("element / time step", f"{run['element_length_m']:g} m / {run['time_step_s'] * 1e3:g} ms, {run['integrator']}"),
-        ("window", f"spans {run['window_spans'][0]}-{run['window_spans'][1]}"),
+        ("window", RunSettings.model_validate(run).window_label()),
         ("filter", f"Butterworth order {run['filter_order']} forward-backward, {run['filter_cutoff_Hz']:g} Hz"),
     ]
     r.table(pd.DataFrame(rows, columns=["item", "value"]))

@@ -53,6 +53,8 @@ STATISTIC_NAMES = tuple(Statistics.__dataclass_fields__)
 
 def window_m(config: SimulationConfig) -> tuple[float, float]:
     """Evaluation window in pantograph position [m]."""
+    if config.run.window_m is not None:
+        return config.run.window_m
     first, last = config.run.window_spans
     sup = config.catenary.support_positions_m
     return sup[first - 1], sup[last]

@@ -27,7 +27,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from pantocli.errors import ConvergenceError
-from pantocli.model.system import System
+from pantocli.model.system import ABSENT_M, System
 
 MAX_ACTIVE_SET_ITERATIONS = 50
 
@@ -92,6 +92,36 @@ class SimulationResult:
     active_set_iterations: int               # total over all steps
     solver: str
     loop_time_s: float = 0.0                 # wall time of the time loop alone [s]
+    # a line of several tension sections: each wire's share and its height under each head
+    wire_names: tuple[str, ...] = ()         # (n_wires,) the sections' names; () for a catenary of one section
+    wire_force_N: NDArray[np.float64] | None = None     # (n_t, n_pantographs, n_wires) unfiltered
+    wire_height_m: NDArray[np.float64] | None = None    # (n_t, n_pantographs, n_wires) NaN where the wire is absent
+    support_wire: tuple[str, ...] = ()       # (n_supports,) the section each support channel belongs to
+
+
+def per_wire(system: System, force_c: NDArray[np.float64], height_c: NDArray[np.float64]) -> dict:
+    """The result's wire channels from per-contact ones (n_t, n_contacts): the total force on each
+    head, and with several wires each wire's share and height (NaN where absent)."""
+    n_t = force_c.shape[0]
+    nw, npan = system.n_wires, system.n_pantographs
+    f3 = force_c.reshape(n_t, npan, nw)
+    out: dict = {"contact_force_N": f3.sum(axis=2) if nw > 1 else f3[:, :, 0].copy()}
+    if nw > 1:
+        wires = system.cat.contact_wires
+        sn = system.cat.mesh.support_nodes
+        out.update(wire_names=tuple(w.name for w in wires), wire_force_N=f3,
+                   wire_height_m=height_c.reshape(n_t, npan, nw),
+                   support_wire=tuple(w.name for w in wires for _ in range(int(np.sum((sn >= w.node0) & (sn < w.node1))))))
+    return out
+
+
+def wire_heights(system: System, x_m: NDArray[np.float64], head_m: NDArray[np.float64],
+                 delta_m: NDArray[np.float64], gap_m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each contact's wire height under its head (head less penetration less the running
+    surface's offset); NaN where the wire does not reach the head. Arrays (..., n_contacts) but
+    head (..., n_pantographs); ``gap_m`` is :meth:`~pantocli.model.system.System.contact_gap_m`."""
+    h = head_m[..., system.contact_pantograph] - delta_m - (gap_m - system.anchor_share_m(x_m))
+    return np.where(gap_m >= ABSENT_M, np.nan, h)
 
 
 def time_grid(system: System) -> NDArray[np.float64]:
@@ -113,15 +143,15 @@ def dropper_vectors(system: System) -> sp.csr_matrix:
 
 
 def contact_matrix(system: System, x_m: NDArray[np.float64]) -> sp.csr_matrix:
-    """G with one row g_p per pantograph at positions x_m, shape (n_pantographs, n)."""
+    """G with one row g_c per contact, the pantographs at positions x_m, shape (n_contacts, n)."""
     rows, cols, vals = [], [], []
-    for p, x in enumerate(x_m):
-        idx, val = system.contact_vector(p, float(x))
-        rows.append(np.full(5, p))
+    for c, p in enumerate(system.contact_pantograph):
+        idx, val = system.contact_vector(c, float(x_m[p]))
+        rows.append(np.full(5, c))
         cols.append(idx)
         vals.append(val)
     return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(system.n_pantographs, system.n))
+                         shape=(system.n_contacts, system.n))
 
 
 def nonlinear_force(system: System, D: sp.csr_matrix, G: sp.csr_matrix, u: NDArray[np.float64],
@@ -144,7 +174,7 @@ def static_state(system: System) -> NDArray[np.float64]:
     D = dropper_vectors(system)
     x0 = system.positions_m(0.0)
     G = contact_matrix(system, x0)
-    r0 = system.cat.gap_m(x0)
+    r0 = system.contact_gap_m(x0)
     kd, kc = system.cat.dropper_k_N_m, system.contact_stiffness_N_m
     e0 = system.cat.dropper_e0_m
     slack = np.zeros(D.shape[0], dtype=bool)

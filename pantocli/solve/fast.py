@@ -27,7 +27,15 @@ from numpy.typing import NDArray
 from pantocli.errors import ConvergenceError
 from pantocli.model.system import System
 from pantocli.solve import kernels as kn
-from pantocli.solve.common import MAX_ACTIVE_SET_ITERATIONS, Integrator, SimulationResult, static_state, time_grid
+from pantocli.solve.common import (
+    MAX_ACTIVE_SET_ITERATIONS,
+    Integrator,
+    SimulationResult,
+    per_wire,
+    static_state,
+    time_grid,
+    wire_heights,
+)
 from pantocli.solve.simd import LaneWidth
 from pantocli.solve.sparse import simulate_sparse
 
@@ -155,7 +163,7 @@ def _check_compatible(systems: list[System]) -> None:
                 and r.start_position_m == r0.start_position_m and r.end_position_m == r0.end_position_m
                 and np.array_equal(s.offsets_m, s0.offsets_m) and s.n_p == s0.n_p
                 and s.cat.n == s0.cat.n and np.array_equal(s.cat.mesh.x_m, s0.cat.mesh.x_m)
-                and np.array_equal(s.elem_dofs, s0.elem_dofs)
+                and np.array_equal(s.elem_dofs, s0.elem_dofs) and np.array_equal(s.wire_nodes, s0.wire_nodes)
                 and np.array_equal(s.cat.dropper_m, s0.cat.dropper_m)
                 and s.config.catenary.length_m == s0.config.catenary.length_m)
         if not same:
@@ -209,6 +217,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     cat0 = s0.cat
     n, nd = cat0.n, len(cat0.dropper_m)
     n_pan, n_p = s0.n_pantographs, s0.n_p
+    nct = s0.n_contacts
+    cpan = s0.contact_pantograph
 
     # catenary: factorise each distinct one once
     factors = {} if factors is None else factors
@@ -258,8 +268,10 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     t = time_grid(s0)
     x = np.ascontiguousarray(s0.positions_m(t))
     n_t = x.shape[0]
-    gap = np.ascontiguousarray(np.stack([s.cat.gap_m(x) for s in lanes], axis=-1))     # (n_t, n_pan, B)
-    geo = kn.Geometry(xn=cat0.mesh.x_m, elem_dofs=s0.elem_dofs.astype(np.int64), x=x, r=gap)
+    gap = np.ascontiguousarray(np.stack([s.contact_gap_m(x) for s in lanes], axis=-1))   # (n_t, n_c, B)
+    geo = kn.Geometry(xn=cat0.mesh.x_m, elem_dofs=s0.elem_dofs.astype(np.int64), wn=s0.wire_nodes.astype(np.int64),
+                      we=s0.wire_elems.astype(np.int64), cp=cpan.astype(np.int64),
+                      cw=s0.contact_wire.astype(np.int64), x=x, r=gap)
 
     # the initial state: the static start, v = a = 0, r = 0
     ucat = _lanes([u[:n] for u in u_lanes], G, L)
@@ -272,28 +284,31 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         ps=np.zeros(small), pacc=np.zeros(small), pres=np.zeros(small), u0p=np.zeros((n_pan, n_p, B)),
     )
     slack = np.zeros((nd, B), dtype=bool)
-    contact = np.zeros((n_pan, B), dtype=bool)
-    force = np.zeros((n_t, n_pan, B))
+    contact = np.zeros((nct, B), dtype=bool)
+    force = np.zeros((n_t, nct, B))
+    pen = np.zeros((n_t, nct, B))
     head = np.zeros((n_t, n_pan, B))
     sup = cat0.support_c
     sup_h = np.zeros((n_t, len(sup), B))
     for b, (s, u) in enumerate(zip(lanes, u_lanes, strict=True)):
         slack[:, b] = s.cat.dropper_e0_m + u[s.cat.dropper_m] - u[s.cat.dropper_c] < 0.0
+        for ci in range(nct):
+            idx, val = s.contact_vector(ci, float(x[0, cpan[ci]]))
+            delta = float(val @ u[idx]) - gap[0, ci, b]
+            contact[ci, b] = delta > 0.0
+            force[0, ci, b] = s.contact_stiffness_N_m * max(delta, 0.0)
+            pen[0, ci, b] = delta
         for p in range(n_pan):
-            idx, val = s.contact_vector(p, float(x[0, p]))
-            delta = float(val @ u[idx]) - gap[0, p, b]
-            contact[p, b] = delta > 0.0
-            force[0, p, b] = s.contact_stiffness_N_m * max(delta, 0.0)
             head[0, p, b] = u[s.head_index(p)]
         sup_h[0, :, b] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
-    zc = np.zeros((n_pan, n)) if shared else np.zeros((n_pan, G, n, L))
-    cor = kn.Work(zc=zc, zlo=np.zeros(n_pan, dtype=np.int64), zhi=np.zeros(n_pan, dtype=np.int64),
-                  gidx=np.zeros((n_pan, 4), dtype=np.int64), gval=np.zeros((n_pan, 4)), slack=slack,
+    zc = np.zeros((nct, n)) if shared else np.zeros((nct, G, n, L))
+    cor = kn.Work(zc=zc, zlo=np.zeros(nct, dtype=np.int64), zhi=np.zeros(nct, dtype=np.int64),
+                  gidx=np.zeros((nct, 4), dtype=np.int64), gval=np.zeros((nct, 4)), slack=slack,
                   contact=contact, cs=np.zeros((nd, B)), csl=np.zeros((nd, B)), sl=np.zeros(nd, dtype=np.int64),
-                  cpc=np.zeros((n_pan, B)))
+                  cpc=np.zeros((nct, B)), hpc=np.zeros((n_pan, B)))
     fail = -np.ones(B, dtype=np.int64)
     fail[list(start_errors)] = 0
-    rec = kn.Records(force=force, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64), fail=fail)
+    rec = kn.Records(force=force, pen=pen, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64), fail=fail)
     c = (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha)
 
     t_loop = time.perf_counter()
@@ -311,11 +326,12 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
             out.append(ConvergenceError(f"fast solver: the active set did not settle (or the run diverged) at "
                                         f"t = {t[k]:.4f} s, x = {x[k, 0]:.2f} m"))
             continue
+        hb = np.ascontiguousarray(head[:, :, b])
         out.append(SimulationResult(
-            speed_m_s=s.speed_m_s, t_s=t, position_m=x, contact_force_N=np.ascontiguousarray(force[:, :, b]),
-            head_displacement_m=np.ascontiguousarray(head[:, :, b]),
+            speed_m_s=s.speed_m_s, t_s=t, position_m=x, head_displacement_m=hb,
             support_height_m=np.ascontiguousarray(sup_h[:, :, b]), support_x_m=support_x,
             active_set_iterations=int(rec.iters[b]), solver="fast", loop_time_s=t_loop / n_lanes,
+            **per_wire(s, force[:, :, b], wire_heights(s, x, hb, pen[:, :, b], gap[:, :, b])),
         ))
     return out
 

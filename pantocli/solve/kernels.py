@@ -46,7 +46,11 @@ so these are the state. From the new displacement u1::
 Stages of a step
 ----------------
 1. :func:`backward` -- ``u0 = L^-T D^-1 y`` (y: the forward-swept right-hand side).
-2. :func:`contact_columns` -- ``z_p = A^-1 g_p`` for every pantograph at its new position.
+2. :func:`contact_columns` -- ``z_p = A^-1 g_p`` for every contact at its new position (a
+   contact per pantograph and contact wire: on a line of tension sections a head meets the
+   wires of both sections through an overlap, each contact opening and closing on its own; the
+   contacts of one head share its head unknown, so ``GG`` has ``(A_p^-1)_00`` wherever two
+   contacts share a head).
 3. :func:`active_sets` -- per lane: the small system above, the correction coefficients
    ``w1 kd e_j`` and ``w1 kc delta_p``, the recorded channels.
 4. :func:`update_rhs_forward` -- one pass over the rows: apply the corrections, update the state
@@ -84,19 +88,23 @@ _FM = {"contract"}      # fused multiply-add only; no reassociation
 Catenary = namedtuple("Catenary", "U dinv cols Mv Cv f Zd dlo dhi DZ e0 kd dm dc sup")
 # pantographs, per lane: Mp, Cp, Ainv (n_p, n_p, B); fp (n_p, B); kc (B,)
 Pantographs = namedtuple("Pantographs", "Mp Cp Ainv fp kc")
-# xn (n_nodes,) node positions; elem_dofs (n_el, 4); x (n_t, n_pan) head positions per step;
-# r (n_t, n_pan, B) the running surface's offset under each head, per lane (its line's irregularity)
-Geometry = namedtuple("Geometry", "xn elem_dofs x r")
+# xn (n_nodes,) node positions; elem_dofs (n_el, 4), wire after wire; wn, we (n_wires + 1,) the
+# node and element ranges of each contact wire; cp, cw (n_c,) each contact's pantograph and wire
+# (n_c = n_pan * n_wires contacts); x (n_t, n_pan) head positions per step; r (n_t, n_c, B) the
+# running surface's offset under each contact, per lane (its line's irregularity; far up where
+# the contact's wire does not reach the head)
+Geometry = namedtuple("Geometry", "xn elem_dofs wn we cp cw x r")
 # y (G, n, L) solve buffer; p, q (G, n, L) state; s, acc, res HHT state (or (1, 1, 1) unused);
 # pp, pq, ps, pacc, pres (n_pan, n_p, B) the pantographs' state; u0p (n_pan, n_p, B)
 State = namedtuple("State", "y p q s acc res pp pq ps pacc pres u0p")
-# zc (n_pan, n) / (n_pan, G, n, L) contact columns, zero outside rows [zlo, zhi); gidx, gval (n_pan, 4) contact geometry;
-# slack (nd, B), contact (n_pan, B) active sets; cs (nd, B) dropper coefficients; csl (nd, B)
-# and sl (nd,) the same for the droppers slack in some lane; cpc (n_pan, B) contact coefficients
-Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc")
-# force, head (n_t, n_pan, B); sup (n_t, n_sup, B); iters (B,) active-set passes; fail (B,) the
-# step a lane failed at (-1: none)
-Records = namedtuple("Records", "force head sup iters fail")
+# zc (n_c, n) / (n_c, G, n, L) contact columns, zero outside rows [zlo, zhi); gidx, gval (n_c, 4) contact geometry;
+# slack (nd, B), contact (n_c, B) active sets; cs (nd, B) dropper coefficients; csl (nd, B)
+# and sl (nd,) the same for the droppers slack in some lane; cpc (n_c, B) contact coefficients;
+# hpc (n_pan, B) their sum over each head's contacts
+Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc")
+# force, pen (n_t, n_c, B) contact force and penetration; head (n_t, n_pan, B); sup (n_t, n_sup, B);
+# iters (B,) active-set passes; fail (B,) the step a lane failed at (-1: none)
+Records = namedtuple("Records", "force pen head sup iters fail")
 BAND = 5                # half-bandwidth of the catenary matrices (node-by-node [w_c, t_c, w_m, t_m])
 
 
@@ -398,7 +406,8 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl):
 @njit(cache=True, fastmath=_FM)
 def pantograph_update_rhs(do_update, hht, c, pan, st, cpc):
     """The pantographs' part of stage 4, per lane (a few unknowns): corrections
-    ``-cpc[p] (A_p^-1)[:, 0]``, the state update and ``u0_p = A_p^-1 b_p`` of the next step."""
+    ``-cpc[p] (A_p^-1)[:, 0]`` (``cpc[p]``: the sum over head p's contacts), the state update and
+    ``u0_p = A_p^-1 b_p`` of the next step."""
     a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
     w1 = 1.0 - alpha
     npan, n_p, B = st.pp.shape
@@ -443,12 +452,15 @@ def pantograph_update_rhs(do_update, hht, c, pan, st, cpc):
 
 @njit(cache=True, fastmath=_FM)
 def contact_columns(w, w_one, cat, geo, step, cor):
-    """Stage 2: the contact geometry of every head at this step and ``z_p = A^-1 g_p`` (the wire
-    part; one single-lane solve when the factor is shared, one per lane group otherwise)."""
-    npan = geo.x.shape[1]
+    """Stage 2: the contact geometry of every contact (head and wire) at this step and
+    ``z_c = A^-1 g_c`` (the wire part; one single-lane solve when the factor is shared, one per
+    lane group otherwise; none for a wire that does not reach the head)."""
+    nct = geo.cp.shape[0]
     zc = cor.zc
-    for pi in range(npan):
-        idx, val = contact_geometry(geo.xn, geo.elem_dofs, geo.x[step, pi])
+    for pi in range(nct):
+        w_ = geo.cw[pi]
+        idx, val = contact_geometry(geo.xn[geo.wn[w_]:geo.wn[w_ + 1]], geo.elem_dofs[geo.we[w_]:geo.we[w_ + 1]],
+                                    geo.x[step, geo.cp[pi]])
         start = -1
         for k in range(4):
             cor.gidx[pi, k] = idx[k]
@@ -627,7 +639,9 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
     L = y.shape[2]
     B = y.shape[0] * L
     nd = cat.dm.shape[0]
-    npan = cor.gidx.shape[0]
+    npan = cor.gidx.shape[0]      # contacts (head, wire)
+    nhead = cor.hpc.shape[0]
+    cp = geo.cp
     m_max = nd + npan
     A = np.empty((m_max, m_max))
     rhs = np.empty(m_max)
@@ -642,6 +656,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
     gidx, gval = cor.gidx, cor.gval
     for b in range(B):
         cor.cpc[:, b] = 0.0
+        cor.hpc[:, b] = 0.0
     for j in range(nd):
         cor.cs[j, :] = 0.0
     for b in range(B):
@@ -652,7 +667,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
         kc = pan.kc[b]
         # right-hand sides and the coupling terms of this lane
         for q in range(npan):
-            s = st.u0p[q, 0, b]
+            s = st.u0p[cp[q], 0, b]
             for k in range(4):
                 if gidx[q, k] >= 0:
                     s += gval[q, k] * y[g, gidx[q, k], ln]
@@ -664,7 +679,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
                         s += gval[q, k] * z_at(cat.Zd, j, gidx[q, k], b, L)
                 GZ[q, j] = s
             for pp in range(npan):
-                s = pan.Ainv[0, 0, b] if pp == q else 0.0
+                s = pan.Ainv[0, 0, b] if cp[pp] == cp[q] else 0.0
                 for k in range(4):
                     if gidx[q, k] >= 0:
                         s += gval[q, k] * z_at(cor.zc, pp, gidx[q, k], b, L)
@@ -742,10 +757,14 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
             cor.cs[S[jj], b] = w1 * kd * rhs[jj]
         for pp in range(npc):
             cor.cpc[P[pp], b] = w1 * kc * rhs[ns + pp]
+        for q in range(npan):
+            cor.hpc[cp[q], b] += cor.cpc[q, b]
         # recorded channels of the corrected state
         for q in range(npan):
             rec.force[step, q, b] = kc * delta[q] if delta[q] > 0.0 else 0.0
-            rec.head[step, q, b] = st.u0p[q, 0, b] - cor.cpc[q, b] * pan.Ainv[0, 0, b]
+            rec.pen[step, q, b] = delta[q]
+        for hd in range(nhead):
+            rec.head[step, hd, b] = st.u0p[hd, 0, b] - cor.hpc[hd, b] * pan.Ainv[0, 0, b]
         for si in range(cat.sup.shape[0]):
             i = cat.sup[si]
             if i < 0:
@@ -785,7 +804,7 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter):
     B = G * st.y.shape[2]
     for g in range(G):
         update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0)
-    pantograph_update_rhs(False, hht, c, pan, st, cor.cpc)
+    pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
         for g in range(G):
             backward(w, cat.U, cat.dinv, st.y, g)
@@ -800,5 +819,5 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter):
         if step < n_t - 1:
             for g in range(G):
                 update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl)
-            pantograph_update_rhs(True, hht, c, pan, st, cor.cpc)
+            pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
     return n_t

@@ -21,8 +21,10 @@ from pantocli.solve.common import (
     contact_matrix,
     dropper_vectors,
     nonlinear_force,
+    per_wire,
     static_state,
     time_grid,
+    wire_heights,
 )
 
 
@@ -40,7 +42,9 @@ def simulate_reference(system: System) -> SimulationResult:
     n_t, n_p = x.shape
     heads = [system.head_index(p) for p in range(n_p)]
     sup = system.cat.support_c
-    force = np.zeros((n_t, n_p))
+    nc = system.n_contacts
+    force = np.zeros((n_t, nc))
+    pen = np.zeros((n_t, nc))
     head = np.zeros((n_t, n_p))
     sup_h = np.zeros((n_t, len(sup)))
 
@@ -48,7 +52,7 @@ def simulate_reference(system: System) -> SimulationResult:
     v = np.zeros_like(u)
     a = np.zeros_like(u)
     G = contact_matrix(system, x[0])
-    gap = system.cat.gap_m(x)                      # (n_t, n_p) running surface's offset under each head
+    gap = system.contact_gap_m(x)                  # (n_t, n_contacts) running surface's offset under each head
     f_nl, e, delta = nonlinear_force(system, D, G, u, gap[0])
     r = C @ v + K @ u + f_nl - f
     slack, contact = e < 0, delta > 0
@@ -56,6 +60,7 @@ def simulate_reference(system: System) -> SimulationResult:
 
     def record(n: int, u, delta) -> None:
         force[n] = kc * np.maximum(delta, 0.0)
+        pen[n] = delta
         head[n] = u[heads]
         sup_h[n] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
 
@@ -86,8 +91,10 @@ def simulate_reference(system: System) -> SimulationResult:
             r = C @ v + K @ u + f_nl - f
         record(n, u, delta)
 
+    loop_s = time.perf_counter() - t_loop
     return SimulationResult(
-        speed_m_s=system.speed_m_s, t_s=t, position_m=x, contact_force_N=force, head_displacement_m=head,
+        speed_m_s=system.speed_m_s, t_s=t, position_m=x, head_displacement_m=head,
         support_height_m=sup_h, support_x_m=system.cat.mesh.x_m[system.cat.mesh.support_nodes],
-        active_set_iterations=iterations, solver="reference", loop_time_s=time.perf_counter() - t_loop,
+        active_set_iterations=iterations, solver="reference", loop_time_s=loop_s,
+        **per_wire(system, force, wire_heights(system, x, head, pen, gap)),
     )

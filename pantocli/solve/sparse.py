@@ -24,7 +24,6 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from pantocli.errors import ConvergenceError
-from pantocli.model.catenary import DOF_PER_NODE
 from pantocli.model.system import System
 from pantocli.solve.common import (
     MAX_ACTIVE_SET_ITERATIONS,
@@ -33,8 +32,10 @@ from pantocli.solve.common import (
     contact_matrix,
     dropper_vectors,
     nonlinear_force,
+    per_wire,
     static_state,
     time_grid,
+    wire_heights,
 )
 
 
@@ -44,12 +45,7 @@ def node_order(system: System) -> np.ndarray:
     cat = system.cat
     node = np.empty(system.n)
     node[:] = cat.mesh.n_nodes + 1.0                          # the pantographs: after every node
-    glob = cat.free                                           # global index of each catenary unknown
-    n_node_dof = DOF_PER_NODE * cat.mesh.n_nodes
-    is_node = glob < n_node_dof
-    node[:cat.n][is_node] = glob[is_node] // DOF_PER_NODE
-    if cat.stitch_node is not None and cat.n_stitch:
-        node[:cat.n][~is_node] = cat.stitch_node[glob[~is_node] - n_node_dof] + 0.5
+    node[:cat.n] = cat.unknown_node_key()
     return np.argsort(node, kind="stable")
 
 
@@ -91,10 +87,13 @@ def simulate_sparse(system: System) -> SimulationResult:
     n_t, n_p = x.shape
     heads = [system.head_index(p) for p in range(n_p)]
     sup = system.cat.support_c
-    force = np.zeros((n_t, n_p))
+    nc = system.n_contacts
+    cpan = system.contact_pantograph
+    force = np.zeros((n_t, nc))
+    pen = np.zeros((n_t, nc))
     head = np.zeros((n_t, n_p))
     sup_h = np.zeros((n_t, len(sup)))
-    gap = system.cat.gap_m(x)
+    gap = system.contact_gap_m(x)
 
     u = static_state(system)
     v = np.zeros_like(u)
@@ -107,23 +106,24 @@ def simulate_sparse(system: System) -> SimulationResult:
 
     def record(n: int, u, delta) -> None:
         force[n] = kc * np.maximum(delta, 0.0)
+        pen[n] = delta
         head[n] = u[heads]
         sup_h[n] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
 
     record(0, u, delta)
     t_loop = time.perf_counter()
-    Gd = np.zeros((len(u), n_p))
+    Gd = np.zeros((len(u), nc))
     for n in range(1, n_t):
         b = (M @ (it.a0 * u + it.a2 * v + it.a3 * a) + w1 * (C @ (it.a1 * u + it.c4 * v + it.c5 * a))
              + w1 * f - it.alpha * r)
-        geo = [system.contact_vector(p, float(x[n, p])) for p in range(n_p)]   # 5 indices and values each
+        geo = [system.contact_vector(c, float(x[n, cpan[c]])) for c in range(nc)]   # 5 indices and values each
         Gd[:] = 0.0
         for p, (idx, val) in enumerate(geo):
             np.add.at(Gd[:, p], idx, val)
         sol = lu.solve(np.column_stack([b, Gd]))                 # u0 = A^-1 b and z_p = A^-1 g_p
         u0, Zc = sol[:, 0], sol[:, 1:]
         GZ = np.stack([val @ Zd[idx] for idx, val in geo])       # (n_p, nd)
-        GG = np.array([[val @ Zc[idx, q] for q in range(n_p)] for idx, val in geo])
+        GG = np.array([[val @ Zc[idx, q] for q in range(nc)] for idx, val in geo])
         du0 = e0 + D @ u0
         gu0 = np.array([val @ u0[idx] for idx, val in geo]) - gap[n]
         for _ in range(MAX_ACTIVE_SET_ITERATIONS):
@@ -158,8 +158,10 @@ def simulate_sparse(system: System) -> SimulationResult:
             r = C @ v + K @ u + f_nl - f
         record(n, u, delta)
 
+    loop_s = time.perf_counter() - t_loop
     return SimulationResult(
-        speed_m_s=system.speed_m_s, t_s=t, position_m=x, contact_force_N=force, head_displacement_m=head,
+        speed_m_s=system.speed_m_s, t_s=t, position_m=x, head_displacement_m=head,
         support_height_m=sup_h, support_x_m=system.cat.mesh.x_m[system.cat.mesh.support_nodes],
-        active_set_iterations=iterations, solver="fast (renumbered band)", loop_time_s=time.perf_counter() - t_loop,
+        active_set_iterations=iterations, solver="fast (renumbered band)", loop_time_s=loop_s,
+        **per_wire(system, force, wire_heights(system, x, head, pen, gap)),
     )

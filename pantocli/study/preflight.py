@@ -194,7 +194,7 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
 def _catenary_extremes(study: Study) -> list[str]:
     """Build the catenary at each catenary factor's low and high level: the static design (pre-sag,
     encumbrance) must hold there, or every run at that level would fail."""
-    from pantocli.model.catenary import build_catenary
+    from pantocli.model.catenary import build_model
 
     out = []
     for i, f in enumerate(study.config.factors):
@@ -203,7 +203,7 @@ def _catenary_extremes(study: Study) -> list[str]:
         for label, v in (("low", study.levels[f.name][0]), ("high", study.levels[f.name][2])):
             try:
                 cfg = study.base.updated({f.path: v})
-                build_catenary(cfg.catenary, cfg.run)
+                build_model(cfg.catenary, cfg.run)
             except ModelError as exc:
                 out.append(f"{study.path}: factors[{i}].{label}: {f.path} = {v:g}: {exc}")
             except (ValidationError, ConfigError):
