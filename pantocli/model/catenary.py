@@ -1,8 +1,9 @@
 """Catenary finite element model: mesh, assembly, and the static pre-sag design.
 
 Unknowns, node by node: ``[w_c, theta_c, w_m, theta_m]`` -- contact-wire height above the line's
-working height (the straight, level line through the anchors unless an anchor is raised) [m] and slope, messenger height above its straight line through the support
-points (``encumbrance_m`` above the contact wire) [m] and slope. This ordering makes every catenary
+working height (the straight, level line through the anchors unless an anchor is raised) [m]
+and slope, messenger height above its straight line through the support points
+(``encumbrance_m`` above the contact wire) [m] and slope. This ordering makes every catenary
 matrix banded with half-bandwidth 5. The heights of both wires are fixed at the two anchors (x = 0
 and x = length; the contact wire's at its anchors' design heights, the load carrying the
 prescribed height of a raised one); those unknowns are removed, which keeps the band.

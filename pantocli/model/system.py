@@ -24,7 +24,6 @@ from pantocli.model.catenary import DOF_PER_NODE, TC, WC, CatenaryModel, build_m
 from pantocli.model.contact import contact_geometry
 from pantocli.model.pantograph import PantographMatrices, pantograph_matrices
 
-
 # The running-surface offset given to a contact whose wire does not reach the head: the head
 # would have to rise a kilometre to touch it, so the contact never closes (exactly: no solver
 # ever sees a positive penetration there).
