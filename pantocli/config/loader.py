@@ -100,7 +100,10 @@ def inline_sections(cat: Any, base_dir: Path, where: str) -> None:
                             f"{clip(ref)}")
             continue
         try:
-            piece_path = piece_file("catenary", ref, base_dir)
+            try:
+                piece_path = piece_file("catenary", ref, base_dir)
+            except ConfigError as exc:
+                raise ConfigError([f"catenary.sections[{i}].catenary: {m}" for m in exc.problems]) from None
             piece = read_yaml(piece_path)
             if "sections" in piece:
                 raise ConfigError(f"sections[{i}].catenary: {ref!r} is itself a line of sections; a section is one "

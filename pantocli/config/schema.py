@@ -540,12 +540,10 @@ class LineConfig(_Frozen):
                             f"{secs[0].start_m:g} m")
         for i in range(1, len(secs)):
             a, b = secs[i - 1], secs[i]
-            both = [x for x in a.supports_m[1:-1] if any(abs(x - y) <= _COINCIDE_M for y in b.supports_m[1:-1])]
-            if b.start_m >= a.end_m - _COINCIDE_M or len(both) < 2:
+            if b.start_m >= a.end_m - _COINCIDE_M:
                 problems.append(f"sections[{i}].start_m: section {b.name} ({b.start_m:g} - {b.end_m:g} m) does not "
                                 f"overlap section {a.name} ({a.start_m:g} - {a.end_m:g} m): consecutive sections must "
-                                "share at least two supports that hold both wires (an overlap of one span or more, "
-                                "plus the anchor spans)")
+                                "run side by side over an overlap (its spans and the anchor spans)")
                 continue
             if b.start_m <= a.start_m + _COINCIDE_M or b.end_m <= a.end_m + _COINCIDE_M:
                 problems.append(f"sections[{i}].start_m: section {b.name} ({b.start_m:g} - {b.end_m:g} m) must start "
@@ -564,6 +562,12 @@ class LineConfig(_Frozen):
                                 f"{hi:g} m) their supports differ: section {a.name} has "
                                 f"{', '.join(f'{x:g}' for x in sa)} m, section {b.name} "
                                 f"{', '.join(f'{x:g}' for x in sb)} m; an overlap's supports hold both wires")
+                continue
+            both = [x for x in a.supports_m[1:-1] if any(abs(x - y) <= _COINCIDE_M for y in b.supports_m[1:-1])]
+            if len(both) < 2:
+                problems.append(f"sections[{i}].start_m: sections {a.name} and {b.name} share {len(both)} support(s) "
+                                "that hold both wires; an overlap needs at least two (one span or more where the "
+                                "head passes from one wire to the other, beside the anchor spans)")
                 continue
             # at the supports that hold both wires, neither wire may hang below working height
             for sec, k0 in ((a, i - 1), (b, i)):

@@ -352,8 +352,10 @@ CASES.update({
     "spans_count_disagrees": Case(_spans(SPANS3, n_spans=4), ["mine.yaml: n_spans:", "does not match the 3 spans"]),
     "span_dropper_outside": Case(_spans([{"length_m": 60.0}, {"length_m": 30.0}, {"length_m": 60.0}]),
                                  ["mine.yaml: spans[1].dropper_positions_m:", "inside the span"]),
-    "first_span_raised": Case(_spans([{"length_m": 60.0, "support_height_m": 0.3}, {"length_m": 60.0}]),
-                              ["mine.yaml: spans[0].support_height_m:", "anchor"]),
+    "last_anchor_raised_on_uniform_line": Case(_sim(_set("catenary.last_anchor_height_m", 0.4)),
+                                               ["run.yaml: catenary.last_anchor_height_m:", "span by span"]),
+    "dropper_heights_count": Case(_spans([{"length_m": 60.0, "dropper_heights_m": [0.0, 0.1]}, {"length_m": 60.0}]),
+                                  ["mine.yaml: spans[0].dropper_heights_m:", "one height per dropper"]),
     "span_length_negative": Case(_spans([{"length_m": -60.0}]), ["mine.yaml: spans[0].length_m:"]),
     "point_mass_outside_line": Case(_sim(_set("catenary.point_masses", [{"position_m": 500.0, "mass_kg": 5.0}])),
                                     ["run.yaml: catenary.point_masses[0].position_m:", "inside the line"]),
@@ -424,6 +426,58 @@ CASES.update({
                                    ["study.yaml: steps[0].measured", "not an absolute path"]),
     "line_tolerances_empty": Case(_global({"type": "uncertainty", "name": "u", "line": {}}),
                                   ["steps[0].line:", "dropper_length_sd_mm"]),
+})
+
+
+# --- overlaps: lines of tension sections ------------------------------------------------------------
+def _overlap(edit=None, run_edit=None):
+    """The shipped overlap run (configs/s50-1-overlap-305.yaml) with its line inline, edited."""
+    def files(tmp):
+        run = yaml.safe_load((CONFIGS / "s50-1-overlap-305.yaml").read_text())
+        line = yaml.safe_load((CONFIGS / "catenary" / "s50-1-overlap.yaml").read_text())
+        if edit:
+            edit(line)
+        run["catenary"] = line
+        if run_edit:
+            run_edit(run)
+        p = tmp / "run.yaml"
+        p.write_text(yaml.safe_dump(run))
+        return ["simulate", str(p), "--out", "{out}"]
+    return files
+
+
+def _b_spans(k, **kw):
+    return lambda line: line["sections"][1]["catenary"]["spans"][k].update(kw)
+
+
+CASES.update({
+    "overlap_sections_apart": Case(_overlap(lambda line: line["sections"][1].__setitem__("start_m", 600.0)),
+                                   ["run.yaml: catenary.sections[1].start_m:", "does not overlap section A"]),
+    "overlap_one_shared_support": Case(_overlap(lambda line: line["sections"][1].__setitem__("start_m", 500.0)),
+                                       ["catenary.sections[1].start_m:", "share 0 support(s) that hold both wires"]),
+    "overlap_wire_below_working_height": Case(_overlap(_b_spans(2, support_height_m=-0.05)),
+                                              ["run.yaml: catenary.sections[1].catenary.spans[2].support_height_m:",
+                                               "below working height", "x = 400 m"]),
+    "overlap_anchor_in_window": Case(_overlap(run_edit=lambda r: r["run"].update(window_spans=[6, 10])),
+                                     ["run.yaml: run.window_spans:", "anchor of section B at 300 m"]),
+    "overlap_anchor_in_window_m": Case(_overlap(run_edit=lambda r: r["run"].update(window_spans=None,
+                                                                                   window_m=[400.0, 560.0])),
+                                       ["run.yaml: run.window_m:", "anchor of section A at 550 m"]),
+    "overlap_span_lists_differ": Case(_overlap(_b_spans(1, length_m=48.0)),
+                                      ["run.yaml: catenary.sections[1].catenary.spans:", "their supports differ"]),
+    "overlap_names_repeat": Case(_overlap(lambda line: line["sections"][1].__setitem__("name", "A")),
+                                 ["run.yaml: catenary.sections:", "'A' is used twice"]),
+    "overlap_name_not_a_column": Case(_overlap(lambda line: line["sections"][1].__setitem__("name", "B 2")),
+                                      ["run.yaml: catenary.sections[1].name:", "output columns"]),
+    "overlap_first_not_at_zero": Case(_overlap(lambda line: line["sections"][0].__setitem__("start_m", 10.0)),
+                                      ["catenary.sections[0].start_m:", "first anchor"]),
+    "overlap_section_piece_missing": Case(_overlap(lambda line: line["sections"][1]["catenary"].__setitem__(
+        "base", "s50-2")), ["run.yaml: catenary.sections[1].catenary: s50-2: no such catenary file"]),
+    "overlap_window_beyond_line": Case(_overlap(run_edit=lambda r: r["run"].update(window_spans=None,
+                                                                                   window_m=[600.0, 700.0])),
+                                       ["run.yaml: run.window_m:", "beyond the line"]),
+    "overlap_two_windows": Case(_overlap(run_edit=lambda r: r["run"].update(window_m=[350.0, 500.0])),
+                                ["run.yaml: run.window_spans:", "one of them"]),
 })
 
 
