@@ -61,9 +61,10 @@ def window_m(config: SimulationConfig) -> tuple[float, float]:
 
 
 def statistics(config: SimulationConfig, res: SimulationResult, filtered_N: NDArray[np.float64],
-               p: int) -> Statistics:
-    """Statistics of pantograph p over the window (population standard deviation)."""
-    a, b = window_m(config)
+               p: int, window: tuple[float, float] | None = None) -> Statistics:
+    """Statistics of pantograph p over the run's window, or over ``window`` [m] (population
+    standard deviation)."""
+    a, b = window_m(config) if window is None else window
     pos = res.position_m[:, p]
     inside = (pos >= a - WINDOW_TOL_M) & (pos <= b + WINDOW_TOL_M)
     fw = filtered_N[inside, p]

@@ -113,7 +113,7 @@ class SimulatorEvaluate(Evaluate):
     def specs(self, X, extra: list[dict[str, Any]] | None = None, meta: list[dict[str, Any]] | None = None):
         """One run per row of X; ``extra`` and ``meta`` (optional): more overrides per row (a sample's
         line) and more columns for its row (the line's seed)."""
-        from pantocli.study.responses import speeds_of
+        from pantocli.study.responses import speeds_of, windows_of
         from pantocli.study.runner import RunSpec
 
         cfg = self.ctx.study.config
@@ -124,7 +124,7 @@ class SimulatorEvaluate(Evaluate):
             overrides = {**self.fixed, **{cfg.factor(n).path: v for n, v in vals.items()}, **(extra[k] if extra else {})}
             out.append(RunSpec(run_id=f"{self.prefix}-{self.counter:05d}", base=self.ctx.base_dict,
                                overrides=overrides, speeds_km_h=speeds_of(self.responses), solver=cfg.solver,
-                               meta={**vals, **(meta[k] if meta else {})}))
+                               meta={**vals, **(meta[k] if meta else {})}, windows_m=windows_of(self.responses)))
         return out
 
     def __call__(self, X, label="points", extra=None, meta=None):

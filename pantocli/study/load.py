@@ -133,6 +133,20 @@ def load_study(name: str | Path, smoke: bool = False) -> Study:
         if r.pantograph > len(base.train.pantograph_offsets_m):
             problems.append(f"{path}: responses[{i}].pantograph: {r.pantograph} but the train has "
                             f"{len(base.train.pantograph_offsets_m)}")
+        if r.window_m is not None:
+            a, b = r.window_m
+            run = base.run
+            end = base.catenary.length_m if run.end_position_m is None else run.end_position_m
+            lead_end = end - base.train.pantograph_offsets_m[r.pantograph - 1] if r.pantograph <= len(
+                base.train.pantograph_offsets_m) else end
+            if a < run.start_position_m or b > lead_end:
+                problems.append(f"{path}: responses[{i}].window_m: [{a:g}, {b:g}] m is not all run over: the base "
+                                f"config's pantograph {r.pantograph} runs from {run.start_position_m:g} to "
+                                f"{lead_end:g} m")
+            anchors = [(n, x) for n, x in getattr(base.catenary, "anchors_m", []) if a + 1e-3 < x < b - 1e-3]
+            if anchors:
+                problems.append(f"{path}: responses[{i}].window_m: [{a:g}, {b:g}] m holds the anchor of section "
+                                f"{anchors[0][0]} at {anchors[0][1]:g} m; put the window on the overlap's spans")
     if problems:
         raise ConfigError(problems)
     return Study(path=path, text=text, config=cfg, base=base, base_path=base_path, levels=levels)

@@ -21,13 +21,19 @@ def speeds_of(responses: list[Response]) -> tuple[float, ...]:
     return tuple(sorted({v for r in responses for v in r.speeds}))
 
 
+def windows_of(responses: list[Response] | tuple[Response, ...]) -> tuple[tuple[float, float], ...]:
+    """Every window of its own a response asks for, sorted: the runs evaluate their statistics
+    over each (besides the base config's window)."""
+    return tuple(sorted({tuple(r.window_m) for r in responses if r.window_m is not None}))
+
+
 def outputs_of(responses: list[Response]) -> list[str]:
     return [o for r in responses for o in r.outputs]
 
 
 def values(row: dict[str, Any], r: Response) -> dict[str, float]:
     """The response's output value(s) in a run's row (NaN where the run has none)."""
-    per_speed = [row.get(stat_column(r.statistic, v, r.pantograph), float("nan")) for v in r.speeds]
+    per_speed = [row.get(stat_column(r.statistic, v, r.pantograph, r.window_m), float("nan")) for v in r.speeds]
     per_speed = [float(x) if x is not None else float("nan") for x in per_speed]
     if r.speed_km_h is not None:
         return {r.name: per_speed[0]}

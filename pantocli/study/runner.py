@@ -47,6 +47,7 @@ class RunSpec:
     solver: str = "fast"
     meta: dict[str, Any] = field(default_factory=dict)
     bands_Hz: tuple[tuple[float, float], ...] = ()    # PSD band powers to add to the row (calibration)
+    windows_m: tuple[tuple[float, float], ...] = ()   # more windows to evaluate the statistics over (responses')
 
     @property
     def input_hash(self) -> str:
@@ -54,6 +55,8 @@ class RunSpec:
                    "solver": self.solver, "version": __version__}
         if self.bands_Hz:
             payload["bands"] = [list(b) for b in self.bands_Hz]
+        if self.windows_m:
+            payload["windows"] = [list(w) for w in self.windows_m]
         return hashlib.sha256(json.dumps(payload, sort_keys=True, default=float).encode()).hexdigest()[:16]
 
 
@@ -62,10 +65,13 @@ def band_column(lo: float, hi: float, speed_km_h: float) -> str:
     return f"band_power_{lo:g}_{hi:g}Hz@{speed_km_h:g}kmh"
 
 
-def stat_column(statistic: str, speed_km_h: float, pantograph: int = 1) -> str:
-    """Column name of a statistic in runs.csv, e.g. ``std_contact_force_N@305kmh`` (``_p2`` for others)."""
+def stat_column(statistic: str, speed_km_h: float, pantograph: int = 1,
+                window_m: tuple[float, float] | None = None) -> str:
+    """Column name of a statistic in runs.csv, e.g. ``std_contact_force_N@305kmh`` (``_p2`` for others;
+    over a response's own window ``std_contact_force_N@305kmh@350-500m``)."""
     sfx = "" if pantograph == 1 else f"_p{pantograph}"
-    return f"{statistic}{sfx}@{speed_km_h:g}kmh"
+    win = "" if window_m is None else f"@{window_m[0]:g}-{window_m[1]:g}m"
+    return f"{statistic}{sfx}@{speed_km_h:g}kmh{win}"
 
 
 _CACHE = None   # the worker's ModelCache: catenaries and factorisations it has built
@@ -146,7 +152,7 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
             owner.setdefault(spec.solver, []).append(k)
     walls = [0.0] * len(specs)
     from pantocli.post.compare import band_powers, welch_psd
-    from pantocli.post.statistics import window_m
+    from pantocli.post.statistics import checks, statistics, window_m
 
     for solver, pts in points.items():
         outcomes = simulate_points(pts, solver=solver, cache=_worker_cache(), max_batch=max_batch)
@@ -165,6 +171,13 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
                 row[stat_column("en50367_pass", sp.speed_km_h, p.index + 1)] = bool(
                     p.checks["en50367_mean_below_upper_limit"])
             row[f"speed_over_wave_speed@{sp.speed_km_h:g}kmh"] = sp.pantographs[0].checks["speed_over_wave_speed"]
+            for win in specs[k].windows_m:        # the responses' own windows (an overlap, say)
+                for p in sp.pantographs:
+                    st = statistics(pts[i][0], sp.result, sp.filtered_N, p.index, window=win)
+                    for name, value in st.as_dict().items():
+                        row[stat_column(name, sp.speed_km_h, p.index + 1, win)] = value
+                    row[stat_column("en50119_pass", sp.speed_km_h, p.index + 1, win)] = bool(
+                        checks(pts[i][0], st, sp.speed_km_h)["en50119_pass"])
             if specs[k].bands_Hz:
                 a, b = window_m(pts[i][0])
                 pos = sp.result.position_m[:, 0]

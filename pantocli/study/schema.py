@@ -70,11 +70,16 @@ class Response(_Frozen):
     speeds_km_h: list[Annotated[float, Field(gt=0)]] | None = Field(default=None, min_length=1)
     aggregate: Literal["max", "min", "mean", "each"] = Field(default="max", description="Over speeds_km_h.")
     pantograph: Annotated[int, Field(ge=1)] = Field(default=1, description="1 = leading.")
+    window_m: tuple[Annotated[float, Field(ge=0, le=1e6)], Annotated[float, Field(ge=0, le=1e6)]] | None = Field(
+        default=None, description="The statistic over this stretch of the line [m] (an overlap, say) instead of "
+        "the base config's window; its columns in runs.csv end @<from>-<to>m.")
 
     @model_validator(mode="after")
     def _one_speed_field(self) -> Response:
         if (self.speed_km_h is None) == (self.speeds_km_h is None):
             raise ValueError("give speed_km_h, or speeds_km_h (with aggregate: max, min, mean or each)")
+        if self.window_m is not None and self.window_m[1] <= self.window_m[0]:
+            raise ValueError(f"window_m: [{self.window_m[0]:g}, {self.window_m[1]:g}] must run forward (from < to)")
         return self
 
     @property

@@ -21,7 +21,7 @@ from pantocli.io.writers import write_json
 from pantocli.study import designs, rsm
 from pantocli.study.load import Study
 from pantocli.study.optimise import DEResult, DESettings, SurfaceObjective, minimise, penalised
-from pantocli.study.responses import add_responses, outputs_of, speeds_of
+from pantocli.study.responses import add_responses, outputs_of, speeds_of, windows_of
 from pantocli.study.runner import Runner, RunSpec, execute, stat_column
 from pantocli.study.schema import (
     CCDStep,
@@ -84,7 +84,8 @@ def _spec(ctx: StudyContext, run_id: str, values: dict[str, float], speeds: tupl
     cfg = ctx.study.config
     overrides = {cfg.factor(n).path: float(v) for n, v in values.items()}
     return RunSpec(run_id=run_id, base=ctx.base_dict, overrides=overrides, speeds_km_h=speeds, solver=cfg.solver,
-                   meta={**(extra_meta or {}), **{n: float(v) for n, v in values.items()}})
+                   meta={**(extra_meta or {}), **{n: float(v) for n, v in values.items()}},
+                   windows_m=windows_of(cfg.responses))
 
 
 def run_specs(ctx: StudyContext, folder: Path, specs: list[RunSpec], responses: list[Response],
@@ -293,7 +294,8 @@ class SimulatorObjective:
     def spec(self, x: np.ndarray, run_id: str) -> RunSpec:
         vals = {n: float(v) for (n, _), v in zip(self.factors, x, strict=True)}
         return RunSpec(run_id=run_id, base=self.base, overrides={p: vals[n] for n, p in self.factors},
-                       speeds_km_h=_speeds(list(self.responses)), solver=self.solver, meta=vals)
+                       speeds_km_h=_speeds(list(self.responses)), solver=self.solver, meta=vals,
+                       windows_m=windows_of(self.responses))
 
     def from_row(self, row: dict[str, Any]) -> float:
         if row["status"] != "ok":

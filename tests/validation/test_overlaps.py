@@ -116,7 +116,7 @@ def transfer():
 
 
 def test_reference_and_fast_agree_through_the_overlap(transfer):
-    s, fast, ref = transfer
+    _, fast, ref = transfer
     f = ref.wire_force_N[:, 0, :]
     # the contact opens on either wire here and closes again
     for w in (0, 1):
