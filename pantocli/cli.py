@@ -807,6 +807,10 @@ def elasticity_cmd(config, force, x_from, x_to, step, sets, out_dir, quiet):
     x_from = a if x_from is None else x_from
     x_to = b if x_to is None else x_to
     problems = []
+    if hasattr(cfg.catenary, "sections"):
+        raise ConfigError(f"{path}: catenary: a line of tension sections ({', '.join(s.name for s in cfg.catenary.sections)}); "
+                          "the static elasticity is computed on one section's catenary: give a run file with that "
+                          "section's piece")
     if not (np.isfinite(force) and 0 < force <= 1e4):
         problems.append(f"--force-N: {force:g} must be a force in (0, 10000] N")
     for opt, v in (("--from-m", x_from), ("--to-m", x_to)):

@@ -18,7 +18,7 @@ import yaml
 from click.testing import CliRunner
 
 from pantocli.cli import main
-from tests.conftest import CONFIGS, DATA
+from tests.conftest import CONFIGS, DATA, ROOT
 
 MAX_MESSAGE = 2000
 
@@ -446,6 +446,15 @@ def _overlap(edit=None, run_edit=None):
     return files
 
 
+def _overlap_study(tmp, window):
+    study = yaml.safe_load((ROOT / "studies" / "overlap.yaml").read_text())
+    study["base_config"] = str(CONFIGS / "s50-1-overlap-305.yaml")
+    study["responses"][0]["window_m"] = window
+    p = tmp / "study.yaml"
+    p.write_text(yaml.safe_dump(study))
+    return ["study", str(p), "--out", "{out}"]
+
+
 def _b_spans(k, **kw):
     return lambda line: line["sections"][1]["catenary"]["spans"][k].update(kw)
 
@@ -476,6 +485,12 @@ CASES.update({
     "overlap_window_beyond_line": Case(_overlap(run_edit=lambda r: r["run"].update(window_spans=None,
                                                                                    window_m=[600.0, 700.0])),
                                        ["run.yaml: run.window_m:", "beyond the line"]),
+    "overlap_elasticity": Case(lambda tmp: ["elasticity", str(CONFIGS / "s50-1-overlap-305.yaml"), "--out", "{out}"],
+                               ["s50-1-overlap-305.yaml: catenary: a line of tension sections"]),
+    "overlap_response_window_on_an_anchor": Case(lambda tmp: _overlap_study(tmp, [520.0, 600.0]),
+                                                 ["responses[0].window_m:", "anchor of section A at 550 m"]),
+    "overlap_response_window_not_run": Case(lambda tmp: _overlap_study(tmp, [10.0, 100.0]),
+                                            ["responses[0].window_m:", "is not all run over"]),
     "overlap_two_windows": Case(_overlap(run_edit=lambda r: r["run"].update(window_m=[350.0, 500.0])),
                                 ["run.yaml: run.window_spans:", "one of them"]),
 })

@@ -109,8 +109,11 @@ def test_a_wire_raised_far_above_changes_nothing(tmp_path):
 @pytest.fixture(scope="module")
 def transfer():
     """The fast and reference runs through the transfer (405 - 450 m) on the shipped line."""
+    # 0.5 m elements (half the unknowns: the reference solver's cost) -- the agreement of two
+    # solvers of the same equations does not depend on the mesh
     cfg = load_config(RUN).updated({"run.start_position_m": 405.0, "run.end_position_m": 450.0,
-                                    "run.window_spans": None, "run.window_m": [410.0, 450.0]})
+                                    "run.window_spans": None, "run.window_m": [410.0, 450.0],
+                                    "run.element_length_m": 0.5})
     s = build_system(cfg, V)
     return s, simulate_fast(s), simulate_reference(s)
 
@@ -172,10 +175,44 @@ def test_raised_anchors_and_dropper_heights_are_designed_exactly():
     assert [w.h0_m for w in cat.contact_wires] == [0.0, 0.8]
 
 
-def test_window_in_metres_is_the_window_in_spans():
-    cfg = load_config(RUN)
-    from pantocli.simulation import simulate
+def test_window_in_metres_is_the_window_in_spans(transfer):
+    s, fast, _ = transfer
+    from pantocli.post.statistics import lowpass, statistics, window_m
 
-    a = simulate(cfg)
-    b = simulate(cfg.updated({"run.window_spans": None, "run.window_m": [350.0, 500.0]}))
-    assert a.speeds[0].pantographs[0].statistics == b.speeds[0].pantographs[0].statistics
+    spans = load_config(RUN)                                               # window_spans [8, 10]
+    assert window_m(spans) == (350.0, 500.0)
+    assert window_m(spans.updated({"run.window_spans": None, "run.window_m": [350.0, 500.0]})) == (350.0, 500.0)
+    cfg = s.config
+    filtered = lowpass(fast.contact_force_N, cfg.run.time_step_s, cfg.run.filter_cutoff_Hz, cfg.run.filter_order)
+    metres = cfg.updated({"run.window_m": [420.0, 440.0]})
+    inner = statistics(metres, fast, filtered, 0)
+    assert inner == statistics(cfg, fast, filtered, 0, window=(420.0, 440.0))   # a response's own window
+    assert inner != statistics(cfg, fast, filtered, 0)
+
+
+def test_a_response_takes_its_own_window(tmp_path):
+    """studies/overlap.yaml: a response over the overlap's middle span reads the columns the run
+    wrote for that window, equal to the statistics of that stretch of the same run."""
+    from pantocli.post.statistics import statistics
+    from pantocli.simulation import simulate
+    from pantocli.study.load import load_study
+    from pantocli.study.responses import values, windows_of
+    from pantocli.study.runner import RunSpec, execute
+
+    study = load_study(CONFIGS.parent / "studies" / "overlap.yaml")
+    responses = study.config.responses
+    assert windows_of(responses) == ((400.0, 450.0),)
+    # a short run over the overlap keeps the test quick: from 395 m, the window 400 - 450 m
+    base = study.base.updated({"run.start_position_m": 395.0, "run.end_position_m": 460.0,
+                               "run.window_spans": None, "run.window_m": [395.0, 460.0]})
+    spec = RunSpec(run_id="r", base=base.model_dump(mode="json"), overrides={}, speeds_km_h=(305.0,),
+                   windows_m=windows_of(responses))
+    row = execute(spec)
+    assert row["status"] == "ok", row
+    sp = simulate(base).speeds[0]
+    own = statistics(base, sp.result, sp.filtered_N, 0, window=(400.0, 450.0))
+    transfer = next(r for r in responses if r.name == "sigma_transfer")
+    assert values(row, transfer) == {"sigma_transfer": pytest.approx(own.std_contact_force_N, rel=1e-12)}
+    whole = next(r for r in responses if r.name == "sigma")
+    assert values(row, whole)["sigma"] != values(row, transfer)["sigma_transfer"]
+    assert "en50119_pass@305kmh@400-450m" in row
