@@ -37,11 +37,17 @@ def _label(v: str) -> str:
 _RUN_NAME = re.compile(r"^[A-Za-z0-9_+-][A-Za-z0-9._+-]{0,99}$")
 
 
-def _run_name(v: str) -> str:
-    if not _RUN_NAME.match(v):
-        raise ValueError("must be one plain folder name (it names results/<name>): 1 to 100 letters, digits "
-                         "and . _ + -, not starting with a dot; no / or ..")
-    return v
+def _matching(pattern: re.Pattern, message: str):
+    """A validator: the text matches ``pattern``, or the error says what is allowed."""
+    def check(v: str) -> str:
+        if not pattern.match(v):
+            raise ValueError(message)
+        return v
+    return check
+
+
+_run_name = _matching(_RUN_NAME, "must be one plain folder name (it names results/<name>): 1 to 100 letters, digits "
+                      "and . _ + -, not starting with a dot; no / or ..")
 
 
 Label = Annotated[str, AfterValidator(_label)]
@@ -488,11 +494,8 @@ class CatenaryConfig(_Frozen):
 _WIRE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,19}$")
 
 
-def _wire_name(v: str) -> str:
-    if not _WIRE_NAME.match(v):
-        raise ValueError("must be a short name for output columns (contact_force_N_<name>): a letter, then up to 19 "
-                         "letters, digits or _")
-    return v
+_wire_name = _matching(_WIRE_NAME, "must be a short name for output columns (contact_force_N_<name>): a letter, then "
+                       "up to 19 letters, digits or _")
 
 
 class SectionConfig(_Frozen):
