@@ -275,9 +275,10 @@ def format_validation_error(exc: ValidationError, path: Path | str, model: type[
     lines = []
     for err in exc.errors():
         # a tagged union puts its tag in the location (steps[0].sobol.n): leave it out
-        loc = [p for i, p in enumerate(err["loc"]) if not (i and isinstance(err["loc"][i - 1], int)
-                                                            and isinstance(p, str) and p in _UNION_TAGS)
-               and not (i == 1 and err["loc"][0] == "catenary" and p in ("section", "line"))]
+        full = err["loc"]
+        loc = [p for i, p in enumerate(full) if not (i >= 2 and isinstance(full[i - 1], int) and full[i - 2] == "steps"
+                                                     and isinstance(p, str) and p in _UNION_TAGS)
+               and not (i == 1 and full[0] == "catenary" and p in ("section", "line"))]
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]

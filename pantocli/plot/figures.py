@@ -425,6 +425,9 @@ def calibration_figure(outcome, runs: pd.DataFrame | None) -> Figure:
             ax.set_xlabel(n)
             ax.set_ylabel("misfit")
             row = outcome.spread[outcome.spread["unknown"] == n].iloc[0]
+            if "consistent_low" in row:
+                ax.axvspan(row["consistent_low"], row["consistent_high"], color="C2", alpha=0.15,
+                           label="consistent with the measurement")
             ax.set_title(f"{n}: {row['verdict']}", fontsize=9)
             ax.grid(alpha=0.3, which="both")
     fig.suptitle("calibration: misfit of every run")

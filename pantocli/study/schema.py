@@ -363,6 +363,13 @@ class Target(_Frozen):
     speed_km_h: Annotated[float, Field(gt=0)]
     value: float = Field(description="The measured value (statistic in its unit, band power in N^2).")
     weight: Annotated[float, Field(gt=0)] = 1.0
+    uncertainty: Annotated[float, Field(gt=0, le=1e9)] | None = Field(
+        default=None, description="Absolute uncertainty of the measured value, in its unit (N, mm, %, N^2): a run "
+        "whose every target lies within its uncertainty is consistent with the measurement. Default: "
+        "uncertainty_percent of the value, at least 1 N (force statistics), 1 mm (uplift), 0.5 % (loss of contact).")
+    uncertainty_percent: Annotated[float, Field(gt=0, le=100)] = Field(
+        default=5.0, description="The default uncertainty as a share of the value [%]: contact-force statistics of "
+        "repeated passes of a line test scatter by a few per cent (band powers: give 10 or more).")
 
     @model_validator(mode="after")
     def _one(self) -> Target:
@@ -378,6 +385,15 @@ class Target(_Frozen):
     def label(self) -> str:
         what = self.statistic or f"band_power_{self.band_Hz[0]:g}_{self.band_Hz[1]:g}Hz"
         return f"{what}@{self.speed_km_h:g}kmh"
+
+    @property
+    def sigma(self) -> float:
+        """The absolute uncertainty (given, or the documented default)."""
+        if self.uncertainty is not None:
+            return self.uncertainty
+        floor = {"max_support_uplift_mm": 1.0, "loss_of_contact_percent": 0.5}.get(self.statistic or "", 1.0)
+        share = self.uncertainty_percent / 100.0 * abs(self.value)
+        return share if self.band_Hz is not None else max(share, floor)
 
 
 class Measured(_Frozen):
@@ -399,6 +415,9 @@ class Measured(_Frozen):
                                  "stat_min_contact_force_N"])
     bands_Hz: list[tuple[float, float]] = Field(default_factory=list)
     weight: Annotated[float, Field(gt=0)] = 1.0
+    uncertainty_percent: Annotated[float, Field(gt=0, le=100)] = Field(
+        default=5.0, description="Each target's uncertainty as a share of its measured value [%] (floors as for "
+        "targets).")
 
 
 class CalibrateStep(_Step):
@@ -414,12 +433,11 @@ class CalibrateStep(_Step):
     popsize: Annotated[int, Field(ge=4)] = 10
     maxiter: Annotated[int, Field(ge=1)] = 15
     tol: Annotated[float, Field(ge=0)] = 0.0
-    near_optimal: Annotated[float, Field(gt=0, le=10)] = Field(
-        default=0.5, description="Runs with a misfit at most (1 + this) x the best (+ misfit_floor) are near-optimal.")
-    misfit_floor: Annotated[float, Field(ge=0, le=1)] = Field(
-        default=1e-4, description="Added to the near-optimal threshold: 1e-4 is a relative residual of 1 % rms.")
     profile_points: Annotated[int, Field(ge=3, le=101)] = Field(
         default=7, description="Runs per unknown in the identifiability profile.")
+    refine_rounds: Annotated[int, Field(ge=0, le=20)] = Field(
+        default=4, description="Bisection rounds that locate where each profile leaves the measurement's "
+        "uncertainty (each halves the bracket: 4 rounds on 7 points, 1 % of the range), all in one batch a round.")
 
     @model_validator(mode="after")
     def _some_target(self) -> CalibrateStep:

@@ -496,6 +496,38 @@ CASES.update({
 })
 
 
+# --- calibration targets' uncertainties, response windows, files named by study files -----------------
+def _cal(**step):
+    return _global({"type": "calibrate", "name": "c", "unknowns": ["M1"],
+                    "targets": [{"statistic": "std_contact_force_N", "speed_km_h": 250, "value": 20.0}], **step})
+
+
+CASES.update({
+    "target_uncertainty_zero": Case(_cal(targets=[{"statistic": "std_contact_force_N", "speed_km_h": 250,
+                                                   "value": 20.0, "uncertainty": 0.0}]),
+                                    ["study.yaml: steps[0].targets[0].uncertainty:"]),
+    "target_uncertainty_nan": Case(_cal(targets=[{"statistic": "std_contact_force_N", "speed_km_h": 250,
+                                                  "value": 20.0, "uncertainty": float("nan")}]),
+                                   ["study.yaml: steps[0].targets[0].uncertainty:"]),
+    "target_uncertainty_percent_over_100": Case(_cal(targets=[{"statistic": "std_contact_force_N", "speed_km_h": 250,
+                                                               "value": 20.0, "uncertainty_percent": 300}]),
+                                                ["study.yaml: steps[0].targets[0].uncertainty_percent:"]),
+    "calibrate_refine_rounds_huge": Case(_cal(refine_rounds=1000), ["study.yaml: steps[0].refine_rounds:"]),
+    "calibrate_old_near_optimal_setting": Case(_cal(near_optimal=0.5), ["study.yaml: steps[0].near_optimal:",
+                                                                        "unknown field"]),
+    "calibrate_unknown_not_a_factor": Case(_cal(unknowns=["M9"]), ["study.yaml:", "M9"]),
+    "response_window_backwards": Case(_study(lambda d: d["responses"][0].__setitem__("window_m", [120.0, 60.0])),
+                                      ["study.yaml: responses[0].window_m:", "must run forward"]),
+    "response_window_not_run": Case(_study(lambda d: d["responses"][0].__setitem__("window_m", [0.0, 500.0])),
+                                    ["study.yaml: responses[0].window_m:", "is not all run over"]),
+    "measured_file_is_a_folder": Case(lambda tmp: (tmp.joinpath("rec").mkdir(), _global(
+        {"type": "calibrate", "name": "c", "unknowns": ["M1"], "measured": {"file": "rec"}})(tmp))[1],
+        ["rec"]),
+    "base_config_is_a_folder": Case(lambda tmp: (tmp.joinpath("conf.yaml").mkdir(), _study(
+        lambda d: d.__setitem__("base_config", "conf.yaml"))(tmp))[1], ["study.yaml: base_config:"]),
+})
+
+
 @pytest.mark.parametrize("name", list(CASES))
 def test_bad_input_is_refused_up_front(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -511,8 +543,3 @@ def test_bad_input_is_refused_up_front(name, tmp_path, monkeypatch):
         assert piece in text, f"{piece!r} not in {text!r}"
     assert not out.exists(), "the --out folder was written"
     assert not list(tmp_path.glob("results*")), "a default result folder was written"
-
-
-def test_there_are_at_least_sixty_cases():
-    assert len(CASES) >= 60
-
