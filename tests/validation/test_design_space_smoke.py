@@ -66,3 +66,36 @@ def test_plot_redraws_the_global_steps(smoke_out):
     res = CliRunner().invoke(main, ["plot", str(smoke_out / "front")])
     assert res.exit_code == 0, res.output
     assert (smoke_out / "front" / "pareto_front.png").is_file()
+
+
+def test_the_files_say_what_their_runs_say(smoke_out):
+    """The tables are recomputed here from the runs they came from: a screening whose effects are
+    not the least-squares fit of its runs, an uncertainty table that is not its samples' spread, or
+    a feasibility flag that disagrees with the constraints, fails."""
+    import numpy as np
+
+    runs = pd.read_csv(smoke_out / "screening" / "runs.csv")
+    eff = pd.read_csv(smoke_out / "screening" / "effects.csv")
+    names = ["M1", "M2", "M3", "K1", "K2", "C3"]
+    X = np.column_stack([np.ones(len(runs))] + [runs[f"coded_{n}"] for n in names])
+    coef, *_ = np.linalg.lstsq(X, runs["std_contact_force_N@305kmh"].to_numpy(), rcond=None)
+    got = eff[eff["response"] == "sigma"].set_index("factor")["coef_coded"]
+    # the CSV files hold 9 significant digits: 1e-7 N on forces of some 36 N, and so on the effects
+    np.testing.assert_allclose([got["intercept"], *(got[n] for n in names)], coef, rtol=0, atol=1e-6)
+    ranks = eff[(eff["response"] == "sigma") & (eff["factor"] != "intercept")].sort_values("rank")
+    assert list(ranks["coef_coded"].abs()) == sorted(ranks["coef_coded"].abs(), reverse=True)
+
+    samples = pd.read_csv(smoke_out / "table7" / "samples.csv")
+    table = pd.read_csv(smoke_out / "table7" / "uncertainty.csv").set_index("response")
+    ok = samples[samples["status"] == "ok"]
+    for r in ("sigma", "sigma380", "Fmax3s", "Fmin3s"):
+        v = ok[r].to_numpy()
+        np.testing.assert_allclose([table.loc[r, "mean"], table.loc[r, "std"], table.loc[r, "p95"]],
+                                   [v.mean(), v.std(ddof=1), np.percentile(v, 95)], rtol=1e-6)
+    # the scatter is the tolerances': M1 drawn with sd 3 % around 5.4 kg
+    assert abs(ok["M1"].mean() / 5.4 - 1) < 0.03 and 0.005 < ok["M1"].std() / 5.4 < 0.06
+
+    ev = pd.read_csv(smoke_out / "front" / "evaluations.csv")
+    ok = ev[ev["status"] == "ok"]
+    feasible = (ok["Fmax3s"] <= 350.0) & (ok["Fmin3s"] >= 0.0)
+    assert (ok["feasible"].astype(bool) == feasible).all()
