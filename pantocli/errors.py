@@ -43,3 +43,9 @@ class ConvergenceError(PantoError):
     """The contact / dropper active set did not settle within a time step."""
 
     exit_code = 1
+
+
+class StudyError(PantoError):
+    """A study step cannot go on (missing earlier output, too many failed runs)."""
+
+    exit_code = 1

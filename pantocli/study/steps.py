@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from pantocli.errors import ConfigError, PantoError
+from pantocli.errors import ConfigError, StudyError
 from pantocli.io.study_io import RunsTable, now_iso, read_json, write_manifest, write_table
 from pantocli.io.writers import write_json
 from pantocli.study import designs, rsm
@@ -31,12 +31,6 @@ from pantocli.study.schema import (
     Response,
     SweepStep,
 )
-
-
-class StudyError(PantoError):
-    """A step cannot go on (missing earlier output, too many failed runs)."""
-
-    exit_code = 1
 
 
 @dataclass

@@ -1,0 +1,69 @@
+"""The public Python API: the objects the command line uses, nothing else public, no file written
+by simulate."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+import pantocli
+from pantocli.cli import main
+from pantocli.errors import ConfigError
+from tests.conftest import DATA
+
+
+def test_the_public_names():
+    assert sorted(pantocli.__all__) == ["Simulation", "StepResult", "__version__", "load_config", "run_study",
+                                        "simulate"]
+    assert dir(pantocli) == sorted(pantocli.__all__)
+    with pytest.raises(AttributeError):
+        pantocli.build_system     # noqa: B018 -- internals are not reachable from the package
+
+
+def test_load_config_with_overrides_and_a_bad_one():
+    cfg = pantocli.load_config(DATA / "tiny.yaml", {"pantograph.static_force_N": 100.0})
+    assert cfg.pantograph.static_force_N == 100.0
+    with pytest.raises(ConfigError, match=r"pantograph\.static_force_N"):
+        pantocli.load_config(DATA / "tiny.yaml", {"pantograph.static_force_N": -5.0})
+
+
+def test_simulate_gives_what_the_command_writes(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    run = pantocli.simulate(DATA / "tiny.yaml", speeds_km_h=[200.0, 250.0])
+    assert list(tmp_path.iterdir()) == []                       # simulate wrote nothing
+    st = run.statistics
+    assert list(st["speed_km_h"]) == [200.0, 250.0] and list(st["pantograph"]) == [1, 1]
+    res = CliRunner().invoke(main, ["simulate", str(DATA / "tiny.yaml"), "--speed-km-h", "200", "--speed-km-h", "250",
+                                    "--quiet", "--out", str(tmp_path / "cli")])
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    for k, sp in enumerate(summary["speeds"]):
+        for name, value in sp["pantographs"][0]["statistics"].items():
+            assert st.loc[k, name] == pytest.approx(value, rel=1e-12), name
+    th = run.time_history(250.0)
+    cli = pd.read_csv(tmp_path / "cli" / "time_history_250kmh.csv")
+    assert list(th.columns) == list(cli.columns)
+    pd.testing.assert_frame_equal(th, cli, rtol=1e-8, check_dtype=False)
+    assert set(run.checks.columns) >= {"en50119_pass", "en50367_mean_below_upper_limit"}
+    with pytest.raises(ConfigError, match="was not simulated"):
+        run.time_history(300.0)
+    files = run.write(tmp_path / "written")
+    assert {f.name for f in files} >= {"summary.json", "time_history_250kmh.csv"}
+    assert all(f.is_file() for f in files)
+
+
+def test_run_study_returns_each_step_with_its_tables(tmp_path):
+    shutil.copy(DATA / "tiny.yaml", tmp_path / "tiny.yaml")
+    shutil.copy(DATA / "tiny-study.yaml", tmp_path / "study.yaml")
+    out = pantocli.run_study(tmp_path / "study.yaml", steps=["screening"], jobs=1, out=tmp_path / "out")
+    assert list(out) == ["screening"]
+    step = out["screening"]
+    assert step.type == "plackett-burman" and step.folder == tmp_path / "out" / "screening"
+    pd.testing.assert_frame_equal(step.tables["effects"], pd.read_csv(step.folder / "effects.csv"))
+    assert len(step.tables["runs"]) == 4 and (step.tables["runs"]["status"] == "ok").all()   # 3 factors: 4 runs
+    with pytest.raises(ConfigError, match="unknown step 'nope'"):
+        pantocli.run_study(tmp_path / "study.yaml", steps=["nope"], out=tmp_path / "out2")
