@@ -127,7 +127,10 @@ def simulate(config: SimulationConfig | str | Path, speeds_km_h: Iterable[float]
     overrides : dotted-path fields to replace first (as ``--set``).
     solver : ``fast`` (default) or ``reference``.
 
-    Returns a :class:`Simulation`; no file is written.
+    Returns
+    -------
+    Simulation
+        The statistics, checks and time histories in memory; no file is written.
     """
     if isinstance(config, (str, Path)):
         cfg = load_config(config, overrides)
@@ -164,7 +167,10 @@ def run_study(path: str | Path, steps: Iterable[str] | None = None, jobs: int | 
         raises :class:`~pantocli.errors.StudyError` after the steps finish.
     smoke : the study's smoke form (a coarse, quick check of the whole chain).
 
-    Returns the outcomes by step name, in the order they ran.
+    Returns
+    -------
+    dict[str, StepResult]
+        The outcomes by step name, in the order they ran.
     """
     from pantocli.io.folders import check_target, is_ours, locked, write_marker
     from pantocli.study.load import load_study
