@@ -23,6 +23,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
+from pantocli.config.overrides import apply_overrides
 from pantocli.config.schema import CatenaryConfig, LineConfig, PantographConfig, SimulationConfig
 from pantocli.config.tables import read_csv
 from pantocli.config.yamlio import clip, parse_yaml, read_yaml_mapping
@@ -30,7 +31,6 @@ from pantocli.errors import ConfigError
 from pantocli.resources import piece_file
 
 _PIECES = {"catenary": CatenaryConfig, "pantograph": PantographConfig}
-_TOKEN = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 
 def read_yaml(path: Path) -> dict[str, Any]:
@@ -177,44 +177,6 @@ def _parse_value(text: str, option: str) -> Any:
         return parse_yaml(text, option)
     except ConfigError:
         return text
-
-
-def apply_overrides(data: dict[str, Any], changes: dict[str, Any], source: str) -> dict[str, Any]:
-    """Set dotted-path fields (``a.b[2].c``) in a copy of ``data``; strings are parsed as YAML
-    scalars when they come from the command line."""
-    out = copy.deepcopy(data)
-    problems = []
-    for key, value in changes.items():
-        tokens = [(m.group(1), m.group(2)) for m in _TOKEN.finditer(key)]
-        if not tokens:
-            problems.append(f"{source}: '{key}': empty field path")
-            continue
-        node: Any = out
-        try:
-            for i, (name, idx) in enumerate(tokens):
-                last = i == len(tokens) - 1
-                if name is not None:
-                    if not isinstance(node, dict):
-                        raise KeyError(name)
-                    if last:
-                        node[name] = value
-                    else:
-                        if node.get(name) is None:   # an absent optional mapping: setting a field creates it
-                            node[name] = {}
-                        node = node[name]
-                else:
-                    j = int(idx)
-                    if not isinstance(node, list) or j >= len(node):
-                        raise IndexError(j)
-                    if last:
-                        node[j] = value
-                    else:
-                        node = node[j]
-        except (KeyError, IndexError):
-            problems.append(f"{source}: '{key}': no such field or index")
-    if problems:
-        raise ConfigError(problems)
-    return out
 
 
 def parse_set_options(items: tuple[str, ...] | list[str]) -> dict[str, Any]:

@@ -15,6 +15,8 @@ from typing import Annotated, ClassVar, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 
+from pantocli.config.overrides import apply_overrides
+
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
 
@@ -856,8 +858,6 @@ class SimulationConfig(_Frozen):
 
     def updated(self, changes: dict[str, object]) -> SimulationConfig:
         """A revalidated copy with dotted-path fields replaced (``{"pantograph.masses_kg[0]": 5.4}``)."""
-        from pantocli.config.loader import apply_overrides
-
         data = apply_overrides(self.model_dump(mode="json"), changes, source="override")
         return SimulationConfig.model_validate(data)
 

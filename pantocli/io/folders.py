@@ -33,19 +33,9 @@ from pathlib import Path
 from typing import Any
 
 from pantocli.errors import ConfigError
+from pantocli.io.writers import public, umask, write_json
 
 MARKER = ".pantocli"
-
-
-def umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def public(path: Path | str, directory: bool = False) -> None:
-    """Give a file (or folder) the permissions a plain ``open`` (``mkdir``) would have."""
-    os.chmod(path, (0o777 if directory else 0o666) & ~umask())
 
 
 def _exchange(a: Path, b: Path) -> bool:
@@ -116,7 +106,6 @@ def locked(target: Path, what: str = "--out") -> Iterator[None]:
 
 
 def write_marker(folder: Path, info: dict[str, Any]) -> None:
-    from pantocli.io.writers import write_json
 
     write_json(folder / MARKER, {"tool": "pantocli", "written": datetime.now(UTC).isoformat(timespec="seconds"),
                                  **info})

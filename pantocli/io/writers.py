@@ -16,9 +16,19 @@ from typing import Any, TextIO
 import numpy as np
 
 from pantocli import __version__
-from pantocli.io.folders import public
 
 PACKAGES = ("numpy", "scipy", "numba", "pandas", "pydantic", "click", "pyyaml", "joblib")
+
+
+def umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def public(path: Path | str, directory: bool = False) -> None:
+    """Give a file (or folder) the permissions a plain ``open`` (``mkdir``) would have."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~umask())
 
 
 def atomic_write(path: Path | str, write: Callable[[TextIO], None]) -> Path:

@@ -10,7 +10,8 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from pantocli.config.loader import apply_overrides, format_validation_error, load_config, read_yaml
+from pantocli.config.loader import format_validation_error, load_config, read_yaml
+from pantocli.config.overrides import apply_overrides, get_path
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError
 from pantocli.study.schema import StudyConfig
@@ -33,16 +34,6 @@ def resolve_study_path(name: str | Path) -> Path:
     from pantocli.resources import study_file
 
     return study_file(str(name))
-
-
-def get_path(data: dict[str, Any], path: str) -> Any:
-    """Value at a dotted path of a config mapping (KeyError / IndexError when absent)."""
-    from pantocli.config.loader import _TOKEN
-
-    node: Any = data
-    for name, idx in ((m.group(1), m.group(2)) for m in _TOKEN.finditer(path)):
-        node = node[name] if name is not None else node[int(idx)]
-    return node
 
 
 # --smoke, where the study file says nothing: a coarse mesh, a longer step, tiny samples

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from pantocli.config.loader import apply_overrides
+from pantocli.config.overrides import apply_overrides
 from pantocli.config.schema import SimulationConfig
 from pantocli.config.yamlio import clip
 from pantocli.errors import ConfigError, ModelError
