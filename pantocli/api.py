@@ -175,8 +175,9 @@ def run_study(path: str | Path, steps: Iterable[str] | None = None, jobs: int | 
     from pantocli.io.folders import check_target, is_ours, locked, write_marker
     from pantocli.study.load import load_study
     from pantocli.study.preflight import preflight
+    from pantocli.study.registry import run_step
     from pantocli.study.runner import Runner
-    from pantocli.study.steps import StudyContext, run_step
+    from pantocli.study.steps import StudyContext
 
     study = load_study(path, smoke=smoke)
     cfg = study.config

@@ -471,7 +471,7 @@ def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_fail
                  batch=None, smoke=False, **step_kw):
     from pantocli.study import schema
     from pantocli.study.load import load_study
-    from pantocli.study.steps import run_step
+    from pantocli.study.registry import run_step
 
     steps = [s for s in load_study(study_name).config.steps if s.type == kind]
     ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch,
@@ -590,7 +590,7 @@ def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow
 
     from pantocli.errors import ConfigError
     from pantocli.study.load import load_study
-    from pantocli.study.steps import run_step
+    from pantocli.study.registry import run_step
 
     all_steps = load_study(name).config.steps
     wanted = None

@@ -14,6 +14,13 @@ import pandas as pd
 from pantocli.errors import ConfigError
 from pantocli.io.study_io import write_table
 from pantocli.io.writers import write_json
+from pantocli.study.outcomes import (
+    CalibrationOutcome,
+    MorrisOutcome,
+    NSGA2Outcome,
+    SobolOutcome,
+    UncertaintyOutcome,
+)
 
 
 def _need(path: Path) -> Path:
@@ -35,8 +42,6 @@ def write_morris(outcome, folder: Path) -> None:
 
 
 def read_morris(folder: Path):
-    from pantocli.study.morris import MorrisOutcome
-
     info = json.loads(_need(folder / "morris.json").read_text())
     X = pd.read_csv(_need(folder / "design.csv"))[info["factors"]].to_numpy(float)
     return MorrisOutcome(folder=folder, factors=info["factors"], X=X, table=pd.read_csv(_need(folder / "morris.csv")),
@@ -54,8 +59,6 @@ def write_sobol(outcome, folder: Path) -> None:
 
 
 def read_sobol(folder: Path):
-    from pantocli.study.sobol import SobolOutcome
-
     info = json.loads(_need(folder / "sobol.json").read_text())
     X = pd.read_csv(_need(folder / "design.csv"))[info["factors"]].to_numpy(float)
     second = pd.read_csv(folder / "sobol_second_order.csv") if (folder / "sobol_second_order.csv").is_file() else None
@@ -73,8 +76,6 @@ def write_nsga2(outcome, folder: Path) -> None:
 
 
 def read_nsga2(folder: Path):
-    from pantocli.study.nsga2 import NSGA2Outcome
-
     return NSGA2Outcome(folder=folder, evaluations=pd.read_csv(_need(folder / "evaluations.csv")),
                         pareto=_read_maybe_empty(_need(folder / "pareto.csv")),
                         hypervolume=pd.read_csv(_need(folder / "hypervolume.csv")),
@@ -97,8 +98,6 @@ def write_uncertainty(outcome, folder: Path) -> None:
 
 
 def read_uncertainty(folder: Path):
-    from pantocli.study.uncertainty import UncertaintyOutcome
-
     return UncertaintyOutcome(folder=folder, samples=pd.read_csv(_need(folder / "samples.csv")),
                               table=pd.read_csv(_need(folder / "uncertainty.csv")),
                               info=json.loads(_need(folder / "uncertainty.json").read_text()))
@@ -120,8 +119,6 @@ def write_calibration(outcome, folder: Path, pieces: dict[str, tuple[str, dict[s
 
 
 def read_calibration(folder: Path):
-    from pantocli.study.calibrate import CalibrationOutcome
-
     info = json.loads(_need(folder / "calibration.json").read_text())
     return CalibrationOutcome(folder=folder, best=info["best"], residuals=pd.read_csv(_need(folder / "residuals.csv")),
                               spread=pd.read_csv(_need(folder / "spread.csv")), info=info)

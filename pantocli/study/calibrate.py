@@ -40,19 +40,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from pantocli.study.registry import StepType, register
+from pantocli.study.entry import StepType
+from pantocli.study.outcomes import CalibrationOutcome
 
 PINNED, WEAK = 0.20, 0.50
 TRADE_CORRELATION = 0.8   # |correlation| of two unknowns over the consistent runs that calls them a trade
-
-
-@dataclass(frozen=True)
-class CalibrationOutcome:
-    folder: Path
-    best: dict[str, float]
-    residuals: pd.DataFrame
-    spread: pd.DataFrame
-    info: dict
 
 
 @dataclass(frozen=True)
@@ -404,4 +396,4 @@ def report(r, outcome: CalibrationOutcome, context: dict) -> None:
              "misfit of every run against each unknown", outcome.folder / "calibration.png")
 
 
-STEP = register(StepType(type="calibrate", run=run, read=read, plots=plots, report=report, marker="calibration.json"))
+STEP = StepType(type="calibrate", run=run, read=read, plots=plots, report=report, marker="calibration.json")

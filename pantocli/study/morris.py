@@ -13,23 +13,14 @@ Writes ``design.csv`` (the points), ``runs.csv`` (simulator), ``morris.csv``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from pantocli.study.registry import StepType, register
-
-
-@dataclass(frozen=True)
-class MorrisOutcome:
-    folder: Path
-    factors: list[str]
-    X: NDArray[np.float64]          # (r (k + 1), k) the points, physical
-    table: pd.DataFrame             # response, factor, mu, mu_lo, mu_hi, mu_star, mu_star_conf, sigma, sigma_lo, sigma_hi, rank
-    info: dict
+from pantocli.study.entry import StepType
+from pantocli.study.outcomes import MorrisOutcome
 
 
 def elementary_effects(X: NDArray, Y: NDArray, lo: NDArray, hi: NDArray) -> NDArray:
@@ -138,4 +129,4 @@ def report(r, outcome: MorrisOutcome, context: dict) -> None:
                  f"mu* against sigma for {resp}", outcome.folder / f"morris_{resp}.png")
 
 
-STEP = register(StepType(type="morris", run=run, read=read, plots=plots, report=report, marker="morris.csv"))
+STEP = StepType(type="morris", run=run, read=read, plots=plots, report=report, marker="morris.csv")

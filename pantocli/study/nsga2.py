@@ -15,7 +15,6 @@ any) evaluated beside them, for the Pareto plot.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -23,18 +22,10 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from pantocli.study.registry import StepType, register
+from pantocli.study.entry import StepType
+from pantocli.study.outcomes import NSGA2Outcome
 
 FAILED = 1e30      # objective and violation of a point that did not evaluate: dominated by every other
-
-
-@dataclass(frozen=True)
-class NSGA2Outcome:
-    folder: Path
-    evaluations: pd.DataFrame
-    pareto: pd.DataFrame
-    hypervolume: pd.DataFrame
-    info: dict
 
 
 def _reference_point(F: NDArray) -> NDArray:
@@ -208,4 +199,4 @@ def report(r, outcome: NSGA2Outcome, context: dict) -> None:
              "hypervolume per generation", outcome.folder / "hypervolume.png")
 
 
-STEP = register(StepType(type="nsga2", run=run, read=read, plots=plots, report=report, marker="pareto.csv"))
+STEP = StepType(type="nsga2", run=run, read=read, plots=plots, report=report, marker="pareto.csv")

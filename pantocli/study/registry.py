@@ -1,59 +1,51 @@
-"""Step types: what the study runner knows of each ``type:`` of step.
+"""Step types: the one list of what the study runner knows of each ``type:`` of step.
 
-A step type is one registry entry: its schema (in :mod:`pantocli.study.schema`), the function that
-runs it and returns its typed outcome, the reader that gets the outcome back from its folder
-(``--resume``, the single-step commands, ``panto plot`` and ``panto report``), its plots (drawn
-from the outcome) and its report section. A new step is one module with its entry, plus its schema.
-The design-of-experiments steps of the seed paper (screening, CCD, surface, DE, sweep) write and
-plot through their own folder files (:mod:`pantocli.study.steps`, :mod:`pantocli.plot.folder`).
+A step type is one entry (:class:`pantocli.study.entry.StepType`): its schema (in
+:mod:`pantocli.study.schema`), the function that runs it and returns its typed outcome, the reader
+that gets the outcome back from its folder (``--resume``, the single-step commands, ``panto plot``
+and ``panto report``), its plots (drawn from the outcome) and its report section. Each global step
+module defines its ``STEP``; the design-of-experiments steps of the seed paper (screening, CCD,
+surface, DE, sweep) are in :mod:`pantocli.study.steps`. This module sits above them all and
+imports them; they import it not (a step reads an earlier one through ``ctx.outcome``, which asks
+the registry the study context was given).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
+from pantocli.study import calibrate, morris, nsga2, sobol, steps, uncertainty
+from pantocli.study.entry import StepType
 
-@dataclass(frozen=True)
-class StepType:
-    type: str
-    run: Callable[[Any, Any], Any]                          # (StudyContext, step) -> outcome
-    read: Callable[[Path], Any] | None = None               # step folder -> outcome
-    plots: Callable[[Any, Path], list[Path]] | None = None  # (outcome, folder) -> figure files
-    report: Callable[[Any, Any, dict[str, Any]], None] | None = None   # (Report, outcome, study context)
-    marker: str | None = None                                # a file only this step's folder holds
-
-
-_REGISTRY: dict[str, StepType] = {}
-_LOADED = False
+_REGISTRY: dict[str, StepType] = {m.STEP.type: m.STEP for m in (calibrate, morris, nsga2, sobol, uncertainty)}
+_REGISTRY.update({
+    "plackett-burman": StepType(type="plackett-burman", run=steps.plackett_burman_step),
+    "ccd": StepType(type="ccd", run=steps.ccd_step),
+    "fit-rsm": StepType(type="fit-rsm", run=steps.fit_rsm_step, read=steps.read_fit),
+    "optimise-de": StepType(type="optimise-de", run=steps.optimise_step, read=steps.read_optimum),
+    "sweep": StepType(type="sweep", run=steps.sweep_step),
+})
 
 
 def register(entry: StepType) -> StepType:
+    """Add (or replace) a step type: its ``type:`` runs through ``entry`` from then on."""
     _REGISTRY[entry.type] = entry
     return entry
 
 
-def _load() -> None:
-    global _LOADED
-    if _LOADED:
-        return
-    _LOADED = True
-    from pantocli.study import calibrate, morris, nsga2, sobol, steps, uncertainty  # noqa: F401  (they register)
-
-    for kind, fn in (("plackett-burman", steps.plackett_burman_step), ("ccd", steps.ccd_step),
-                     ("fit-rsm", steps.fit_rsm_step), ("optimise-de", steps.optimise_step),
-                     ("sweep", steps.sweep_step)):
-        readers = {"optimise-de": steps.read_optimum, "fit-rsm": steps.read_fit}
-        _REGISTRY.setdefault(kind, StepType(type=kind, run=fn, read=readers.get(kind)))
-
-
 def step_type(kind: str) -> StepType:
-    _load()
     return _REGISTRY[kind]
 
 
 def all_types() -> dict[str, StepType]:
-    _load()
     return dict(_REGISTRY)
+
+
+def run_step(ctx: steps.StudyContext, step) -> Any:
+    """Run one step through its registered type; its outcome is kept in the study's state (and
+    earlier steps' outcomes are read through this registry)."""
+    if ctx.types is None:
+        ctx.types = step_type
+    out = step_type(step.type).run(ctx, step)
+    ctx.state[step.folder] = out
+    return out

@@ -11,24 +11,14 @@ Writes ``design.csv``, ``runs.csv`` (simulator), ``sobol.csv`` (and ``sobol_seco
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from pantocli.study.registry import StepType, register
-
-
-@dataclass(frozen=True)
-class SobolOutcome:
-    folder: Path
-    factors: list[str]
-    X: NDArray[np.float64]
-    table: pd.DataFrame                 # response, factor, S1, S1_conf, ST, ST_conf, rank
-    second: pd.DataFrame | None         # response, factor_i, factor_j, S2, S2_conf
-    info: dict
+from pantocli.study.entry import StepType
+from pantocli.study.outcomes import SobolOutcome
 
 
 def problem_of(names: list[str], lo, hi) -> dict:
@@ -126,4 +116,4 @@ def report(r, outcome: SobolOutcome, context: dict) -> None:
         r.table(outcome.second, "second-order indices")
 
 
-STEP = register(StepType(type="sobol", run=run, read=read, plots=plots, report=report, marker="sobol.csv"))
+STEP = StepType(type="sobol", run=run, read=read, plots=plots, report=report, marker="sobol.csv")

@@ -42,15 +42,17 @@ class StudyContext:
     log: Callable[[str], None] = field(default=lambda s: None)
     failures: int = 0
     state: dict[str, Any] = field(default_factory=dict)   # step name -> its outcome, in memory
+    types: Callable[[str], Any] | None = None             # the step registry's lookup (set by run_step)
 
     def outcome(self, name: str) -> Any:
         """The outcome of an earlier step: in memory when this run made it, else read from its folder
         (a resumed or single-step run) through the step type's reader."""
         if name not in self.state:
-            from pantocli.study.registry import step_type
-
             step = next(s for s in self.study.config.steps if s.folder == name)
-            reader = step_type(step.type).read
+            if self.types is None:
+                raise StudyError(f"{self.out / name}: no step registry to read step '{name}' with (run steps through "
+                                 "pantocli.study.registry.run_step)")
+            reader = self.types(step.type).read
             if reader is None:
                 raise StudyError(f"{self.out / name}: the outcome of step '{name}' cannot be read back; run it first")
             self.state[name] = reader(self.out / name)
@@ -507,12 +509,3 @@ def sweep_step(ctx: StudyContext, step: SweepStep) -> SweepOutcome:
                                                     "and every lower tested speed"})
     write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
     return SweepOutcome(folder=folder, table=table, admissible=admissible)
-
-
-def run_step(ctx: StudyContext, step) -> Any:
-    """Run one step through its registered type; its outcome is kept in the study's state."""
-    from pantocli.study.registry import step_type
-
-    out = step_type(step.type).run(ctx, step)
-    ctx.state[step.folder] = out
-    return out

@@ -19,7 +19,6 @@ Writes ``samples.csv`` (inputs and outputs), ``uncertainty.csv``, ``uncertainty.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,17 +27,10 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy import stats
 
-from pantocli.study.registry import StepType, register
+from pantocli.study.entry import StepType
+from pantocli.study.outcomes import UncertaintyOutcome
 
 NORMAL_CUT = (float(stats.norm.cdf(-4.0)), float(stats.norm.cdf(4.0)))
-
-
-@dataclass(frozen=True)
-class UncertaintyOutcome:
-    folder: Path
-    samples: pd.DataFrame
-    table: pd.DataFrame
-    info: dict
 
 
 def draw(center: dict[str, float], tolerances: list[Any], n: int, method: str, seed: int) -> pd.DataFrame:
@@ -239,5 +231,5 @@ def report(r, outcome: UncertaintyOutcome, context: dict) -> None:
              outcome.folder / "histograms.png")
 
 
-STEP = register(StepType(type="uncertainty", run=run, read=read, plots=plots, report=report,
-                         marker="uncertainty.csv"))
+STEP = StepType(type="uncertainty", run=run, read=read, plots=plots, report=report,
+                         marker="uncertainty.csv")
