@@ -351,8 +351,16 @@ def build_line(line: LineConfig, run: RunSettings) -> CatenaryModel:
         raise ModelError("the sections' droppers must have one stiffness (the solvers take one dropper stiffness "
                          f"per line); given {sorted(kd)} N/m", field="catenary.sections")
     off = np.cumsum([0] + [p.n for p in parts])                 # free-unknown offset of each section
-    goff = np.cumsum([0] + [len(p.gmap) for p in parts])        # global-unknown offset
     noff = np.cumsum([0] + [p.mesh.n_nodes for p in parts])     # node offset
+    soff = np.cumsum([0] + [p.n_stitch for p in parts])         # stitch-wire unknown offset
+    n_nodes = int(noff[-1])
+
+    def glob(i, g):
+        """Section i's global unknown g in the line's numbering: every node's unknowns first, node
+        by node over the concatenated mesh (so 4 * node + k still names them), then the stitch
+        wires' unknowns, section after section."""
+        nn = DOF_PER_NODE * parts[i].mesh.n_nodes
+        return np.where(g < nn, DOF_PER_NODE * noff[i] + g, DOF_PER_NODE * n_nodes + soff[i] + g - nn)
 
     def shift(a, o):
         return np.where(a >= 0, a + o, -1)
@@ -364,9 +372,11 @@ def build_line(line: LineConfig, run: RunSettings) -> CatenaryModel:
     wires = tuple(ContactWire(s.name, int(noff[i]), int(noff[i + 1]), s.start_m, s.end_m, *parts[i].anchor_heights_m)
                   for i, s in enumerate(line.sections))
     n_stitch = sum(p.n_stitch for p in parts)
+    free = np.concatenate([glob(i, p.free) for i, p in enumerate(parts)])
+    gmap = -np.ones(DOF_PER_NODE * n_nodes + int(soff[-1]), dtype=np.int64)
+    gmap[free] = np.arange(len(free))
     return CatenaryModel(
-        mesh=mesh, free=np.concatenate([p.free + goff[i] for i, p in enumerate(parts)]),
-        gmap=np.concatenate([shift(p.gmap, off[i]) for i, p in enumerate(parts)]),
+        mesh=mesh, free=free, gmap=gmap,
         M=sp.block_diag([p.M for p in parts], format="csr"), K=sp.block_diag([p.K for p in parts], format="csr"),
         K0=sp.block_diag([p.K0 for p in parts], format="csr"), C=sp.block_diag([p.C for p in parts], format="csr"),
         f=np.concatenate([p.f for p in parts]),

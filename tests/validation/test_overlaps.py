@@ -216,3 +216,22 @@ def test_a_response_takes_its_own_window(tmp_path):
     whole = next(r for r in responses if r.name == "sigma")
     assert values(row, whole)["sigma"] != values(row, transfer)["sigma_transfer"]
     assert "en50119_pass@305kmh@400-450m" in row
+
+
+def test_a_stitched_overlap_runs_in_the_renumbered_band_form(tmp_path):
+    """Both sections stitched (a short stitch wire at every support): the line's matrices are not
+    banded, the fast solver takes its renumbered-band form (the sections' unknowns ordered node by
+    node, section after section), and it agrees with the reference solver through the transfer."""
+    line = _line()
+    for sec in line["sections"]:
+        sec["catenary"]["stitch_wire"] = {"length_m": 8.0, "tension_N": 2500.0, "line_density_kg_m": 0.3,
+                                          "dropper_positions_m": [-2.0, 2.0]}
+    cfg = _config(tmp_path, line, start_position_m=410.0, end_position_m=440.0, window_spans=None,
+                  window_m=[415.0, 440.0], element_length_m=0.5)
+    s = build_system(cfg, V)
+    assert not s.cat.banded and s.cat.n_stitch > 0
+    fast, ref = simulate_fast(s), simulate_reference(s)
+    assert fast.solver == "fast (renumbered band)"
+    assert np.any((ref.wire_force_N[:, 0, :] > 0).all(axis=1))          # both wires touched
+    scale = np.abs(ref.contact_force_N).max()
+    assert np.abs(fast.wire_force_N - ref.wire_force_N).max() <= 1e-6 * scale
