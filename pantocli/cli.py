@@ -378,86 +378,13 @@ def _study_folder(ctx):
     return hold()
 
 
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return f"{v:.4g}" if abs(v) < 1e5 else f"{v:.4e}"
-    return str(v)
-
-
-def _table(df, columns=None) -> str:
-    columns = columns or list(df.columns)
-    cells = [[str(c) for c in columns]] + [[_fmt(r[c]) for c in columns] for _, r in df.iterrows()]
-    w = [max(len(row[i]) for row in cells) for i in range(len(columns))]
-    return "\n".join("  ".join(c.rjust(wi) for c, wi in zip(row, w, strict=True)) for row in cells)
-
-
 def _report(ctx, step, result) -> None:
-    """Print what a step produced (the steps themselves never print)."""
-    import pandas as pd
+    """Print what a step produced: its type's summary (the steps themselves never print)."""
+    from pantocli.study.registry import step_type
 
-    echo = click.echo
-    echo(f"\n== {step.type}: {step.folder} -> {ctx.folder(step)}/")
-    if step.type == "plackett-burman":
-        out, effects = result
-        echo(f"{len(out.runs)} runs ({(out.runs['status'] == 'ok').sum()} ok)")
-        for resp, t in effects[effects["factor"] != "intercept"].groupby("response", sort=False):
-            echo(f"main effects on {resp} (coded: change per half-range; ranked by size)")
-            echo(_table(t.sort_values("rank"), ["rank", "factor", "coef_coded", "effect", "coef_physical"]))
-    elif step.type == "ccd":
-        i = result.info
-        echo(f"{len(result.runs)} runs: {i['n_factorial']} factorial + {i['n_star']} star + {i['n_center']} centre; "
-             f"alpha = {i['alpha']:.4f} ({i['alpha_rule']}, {i['variant']})")
-    elif step.type == "fit-rsm":
-        for name, s in result.surfaces.items():
-            st = s.stats
-            echo(f"{name}: R^2 = {st['r2']:.5f}, adjusted {st['r2_adj']:.5f}, predicted {st['r2_pred']:.5f}")
-            echo(_table(pd.DataFrame(st["anova"]).astype(object).fillna(""), ["source", "SS", "DOF", "MS", "F0", "F(0.01)", "p"]))
-    elif step.type == "optimise-de":
-        o = result.optimum
-        xs = ", ".join(f"{k} = {v:.5g}" for k, v in o["x"].items())
-        echo(f"optimum on the {o['objective']}: {xs}")
-        echo(f"{o['response']} = {o['f']:.4f} ({o['nfev']} evaluations, {o['generations']} generations, "
-             f"{'converged' if o['success'] else 'not converged'}: {o['message']})")
-        for v in o.get("verification", []):
-            pred = f"predicted {v['optimum_predicted']:.3f} / " if v.get("optimum_predicted") is not None else ""
-            echo(f"  {v['response']}: original simulated {v.get('original_simulated', float('nan')):.3f}, "
-                 f"optimum {pred}simulated {v.get('optimum_simulated', float('nan')):.3f}")
-    elif step.type == "sweep":
-        t = result.table
-        echo(_table(t, ["variant", "speed_km_h", "mean_contact_force_N", "std_contact_force_N",
-                        "stat_max_contact_force_N", "stat_min_contact_force_N", "en50119_pass"]))
-        for k, v in result.admissible.items():
-            echo(f"highest admissible speed (EN 50119), {k}: {'none of the tested' if v is None else f'{v:g} km/h'}")
-    elif step.type == "morris":
-        for resp, t in result.table.groupby("response", sort=False):
-            echo(f"Morris on {resp} ({result.info['points']} points; mu*, sigma per unit scaled range)")
-            echo(_table(t.sort_values("rank"), ["rank", "factor", "mu_star", "mu_star_conf", "mu", "sigma"]))
-    elif step.type == "sobol":
-        for resp, t in result.table.groupby("response", sort=False):
-            echo(f"Sobol' indices of {resp} ({result.info['points']} points, {result.info['conf_level']:.0%} intervals)")
-            echo(_table(t.sort_values("rank"), ["rank", "factor", "S1", "S1_conf", "ST", "ST_conf"]))
-    elif step.type == "nsga2":
-        hv = result.hypervolume
-        echo(f"{result.info['evaluations']} evaluations; "
-             + (f"Pareto front of {len(result.pareto)} designs" if result.info["feasible_found"]
-                else "no feasible design found (every point violates a constraint)")
-             + (f"; hypervolume {hv['hypervolume'].iloc[-1]:.5g}" if len(hv) else ""))
-        if len(result.pareto):
-            cols = [*result.info["factors"], *[o["output"] for o in result.info["objectives"]]]
-            echo(_table(result.pareto, cols))
-    elif step.type == "calibrate":
-        i = result.info
-        echo(f"best: {', '.join(f'{k} = {v:.6g}' for k, v in i['best'].items())}; misfit {i['misfit']:.4g} "
-             f"({i['fe_runs']} FE runs)")
-        echo(_table(result.residuals, ["target", "measured", "simulated", "relative_residual", "weight"]))
-        for line in i["verdicts"]:
-            echo(f"  {line}")
-    elif step.type == "uncertainty":
-        echo(f"{result.info['samples']} samples around the {result.info['design']} ({result.info['failed']} failed)")
-        echo(_table(result.table, ["response", "mean", "std", "p5", "p50", "p95"]))
-        for risk in result.info["en50119"]:
-            echo(f"  P({risk['check']} at {risk['speed_km_h']:g} km/h) = {risk['probability']:.3f} "
-                 f"[{risk['ci_low']:.3f}, {risk['ci_high']:.3f}]")
+    click.echo(f"\n== {step.type}: {step.folder} -> {ctx.folder(step)}/")
+    for line in (step_type(step.type).summary or (lambda _r: []))(result):
+        click.echo(line)
 
 
 def _finish(ctx, allow_failures: bool) -> None:

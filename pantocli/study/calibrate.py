@@ -42,6 +42,7 @@ import pandas as pd
 
 from pantocli.study.entry import StepType
 from pantocli.study.outcomes import CalibrationOutcome
+from pantocli.study.text import table as text_table
 
 PINNED, WEAK = 0.20, 0.50
 TRADE_CORRELATION = 0.8   # |correlation| of two unknowns over the consistent runs that calls them a trade
@@ -396,4 +397,13 @@ def report(r, outcome: CalibrationOutcome, context: dict) -> None:
              "misfit of every run against each unknown", outcome.folder / "calibration.png")
 
 
-STEP = StepType(type="calibrate", run=run, read=read, plots=plots, report=report, marker="calibration.json")
+def summary(outcome: CalibrationOutcome) -> list[str]:
+    i = outcome.info
+    return [f"best: {', '.join(f'{k} = {v:.6g}' for k, v in i['best'].items())}; misfit {i['misfit']:.4g} "
+            f"({i['fe_runs']} FE runs)",
+            text_table(outcome.residuals, ["target", "measured", "simulated", "relative_residual", "weight"]),
+            *(f"  {line}" for line in i["verdicts"])]
+
+
+STEP = StepType(type="calibrate", run=run, read=read, plots=plots, report=report, marker="calibration.json",
+                summary=summary)

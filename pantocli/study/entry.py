@@ -17,3 +17,4 @@ class StepType:
     plots: Callable[[Any, Path], list[Path]] | None = None  # (outcome, folder) -> figure files
     report: Callable[[Any, Any, dict[str, Any]], None] | None = None   # (Report, outcome, study context)
     marker: str | None = None                                # a file only this step's folder holds
+    summary: Callable[[Any], list[str]] | None = None        # outcome -> the lines the console prints

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from pantocli.study.entry import StepType
 from pantocli.study.outcomes import MorrisOutcome
+from pantocli.study.text import table as text_table
 
 
 def elementary_effects(X: NDArray, Y: NDArray, lo: NDArray, hi: NDArray) -> NDArray:
@@ -129,4 +130,12 @@ def report(r, outcome: MorrisOutcome, context: dict) -> None:
                  f"mu* against sigma for {resp}", outcome.folder / f"morris_{resp}.png")
 
 
-STEP = StepType(type="morris", run=run, read=read, plots=plots, report=report, marker="morris.csv")
+def summary(outcome: MorrisOutcome) -> list[str]:
+    out = []
+    for resp, t in outcome.table.groupby("response", sort=False):
+        out.append(f"Morris on {resp} ({outcome.info['points']} points; mu*, sigma per unit scaled range)")
+        out.append(text_table(t.sort_values("rank"), ["rank", "factor", "mu_star", "mu_star_conf", "mu", "sigma"]))
+    return out
+
+
+STEP = StepType(type="morris", run=run, read=read, plots=plots, report=report, marker="morris.csv", summary=summary)

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from pantocli.study.entry import StepType
 from pantocli.study.outcomes import NSGA2Outcome
+from pantocli.study.text import table as text_table
 
 FAILED = 1e30      # objective and violation of a point that did not evaluate: dominated by every other
 
@@ -199,4 +200,16 @@ def report(r, outcome: NSGA2Outcome, context: dict) -> None:
              "hypervolume per generation", outcome.folder / "hypervolume.png")
 
 
-STEP = StepType(type="nsga2", run=run, read=read, plots=plots, report=report, marker="pareto.csv")
+def summary(outcome: NSGA2Outcome) -> list[str]:
+    hv = outcome.hypervolume
+    out = [f"{outcome.info['evaluations']} evaluations; "
+           + (f"Pareto front of {len(outcome.pareto)} designs" if outcome.info["feasible_found"]
+              else "no feasible design found (every point violates a constraint)")
+           + (f"; hypervolume {hv['hypervolume'].iloc[-1]:.5g}" if len(hv) else "")]
+    if len(outcome.pareto):
+        cols = [*outcome.info["factors"], *[o["output"] for o in outcome.info["objectives"]]]
+        out.append(text_table(outcome.pareto, cols))
+    return out
+
+
+STEP = StepType(type="nsga2", run=run, read=read, plots=plots, report=report, marker="pareto.csv", summary=summary)

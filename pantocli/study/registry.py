@@ -19,11 +19,13 @@ from pantocli.study.entry import StepType
 
 _REGISTRY: dict[str, StepType] = {m.STEP.type: m.STEP for m in (calibrate, morris, nsga2, sobol, uncertainty)}
 _REGISTRY.update({
-    "plackett-burman": StepType(type="plackett-burman", run=steps.plackett_burman_step),
-    "ccd": StepType(type="ccd", run=steps.ccd_step),
-    "fit-rsm": StepType(type="fit-rsm", run=steps.fit_rsm_step, read=steps.read_fit),
-    "optimise-de": StepType(type="optimise-de", run=steps.optimise_step, read=steps.read_optimum),
-    "sweep": StepType(type="sweep", run=steps.sweep_step),
+    "plackett-burman": StepType(type="plackett-burman", run=steps.plackett_burman_step,
+                                summary=steps.plackett_burman_summary),
+    "ccd": StepType(type="ccd", run=steps.ccd_step, summary=steps.ccd_summary),
+    "fit-rsm": StepType(type="fit-rsm", run=steps.fit_rsm_step, read=steps.read_fit, summary=steps.fit_summary),
+    "optimise-de": StepType(type="optimise-de", run=steps.optimise_step, read=steps.read_optimum,
+                            summary=steps.optimum_summary),
+    "sweep": StepType(type="sweep", run=steps.sweep_step, summary=steps.sweep_summary),
 })
 
 

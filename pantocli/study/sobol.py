@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from pantocli.study.entry import StepType
 from pantocli.study.outcomes import SobolOutcome
+from pantocli.study.text import table as text_table
 
 
 def problem_of(names: list[str], lo, hi) -> dict:
@@ -116,4 +117,13 @@ def report(r, outcome: SobolOutcome, context: dict) -> None:
         r.table(outcome.second, "second-order indices")
 
 
-STEP = StepType(type="sobol", run=run, read=read, plots=plots, report=report, marker="sobol.csv")
+def summary(outcome: SobolOutcome) -> list[str]:
+    out = []
+    for resp, t in outcome.table.groupby("response", sort=False):
+        out.append(f"Sobol' indices of {resp} ({outcome.info['points']} points, {outcome.info['conf_level']:.0%} "
+                   "intervals)")
+        out.append(text_table(t.sort_values("rank"), ["rank", "factor", "S1", "S1_conf", "ST", "ST_conf"]))
+    return out
+
+
+STEP = StepType(type="sobol", run=run, read=read, plots=plots, report=report, marker="sobol.csv", summary=summary)

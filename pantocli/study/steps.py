@@ -31,6 +31,7 @@ from pantocli.study.schema import (
     Response,
     SweepStep,
 )
+from pantocli.study.text import table as text_table
 
 
 @dataclass
@@ -509,3 +510,53 @@ def sweep_step(ctx: StudyContext, step: SweepStep) -> SweepOutcome:
                                                     "and every lower tested speed"})
     write_manifest(folder, ctx.study, step.folder, cfg.seed, ctx.runner.n_jobs, started, now_iso())
     return SweepOutcome(folder=folder, table=table, admissible=admissible)
+
+
+# ------------------------------------------------------------------------------------------------
+# what the console prints of each seed step (pure: outcome in, lines out)
+
+def plackett_burman_summary(result) -> list[str]:
+    out_, effects = result
+    lines = [f"{len(out_.runs)} runs ({(out_.runs['status'] == 'ok').sum()} ok)"]
+    for resp, t in effects[effects["factor"] != "intercept"].groupby("response", sort=False):
+        lines.append(f"main effects on {resp} (coded: change per half-range; ranked by size)")
+        lines.append(text_table(t.sort_values("rank"), ["rank", "factor", "coef_coded", "effect", "coef_physical"]))
+    return lines
+
+
+def ccd_summary(result) -> list[str]:
+    i = result.info
+    return [f"{len(result.runs)} runs: {i['n_factorial']} factorial + {i['n_star']} star + {i['n_center']} centre; "
+            f"alpha = {i['alpha']:.4f} ({i['alpha_rule']}, {i['variant']})"]
+
+
+def fit_summary(result) -> list[str]:
+    lines = []
+    for name, s in result.surfaces.items():
+        st = s.stats
+        lines.append(f"{name}: R^2 = {st['r2']:.5f}, adjusted {st['r2_adj']:.5f}, predicted {st['r2_pred']:.5f}")
+        lines.append(text_table(pd.DataFrame(st["anova"]).astype(object).fillna(""),
+                                ["source", "SS", "DOF", "MS", "F0", "F(0.01)", "p"]))
+    return lines
+
+
+def optimum_summary(result) -> list[str]:
+    o = result.optimum
+    xs = ", ".join(f"{k} = {v:.5g}" for k, v in o["x"].items())
+    lines = [f"optimum on the {o['objective']}: {xs}",
+             f"{o['response']} = {o['f']:.4f} ({o['nfev']} evaluations, {o['generations']} generations, "
+             f"{'converged' if o['success'] else 'not converged'}: {o['message']})"]
+    for v in o.get("verification", []):
+        pred = f"predicted {v['optimum_predicted']:.3f} / " if v.get("optimum_predicted") is not None else ""
+        lines.append(f"  {v['response']}: original simulated {v.get('original_simulated', float('nan')):.3f}, "
+                     f"optimum {pred}simulated {v.get('optimum_simulated', float('nan')):.3f}")
+    return lines
+
+
+def sweep_summary(result) -> list[str]:
+    lines = [text_table(result.table, ["variant", "speed_km_h", "mean_contact_force_N", "std_contact_force_N",
+                                       "stat_max_contact_force_N", "stat_min_contact_force_N", "en50119_pass"])]
+    for k, v in result.admissible.items():
+        lines.append(f"highest admissible speed (EN 50119), {k}: {'none of the tested' if v is None else f'{v:g} km/h'}")
+    return lines
+

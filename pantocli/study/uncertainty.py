@@ -29,6 +29,7 @@ from scipy import stats
 
 from pantocli.study.entry import StepType
 from pantocli.study.outcomes import UncertaintyOutcome
+from pantocli.study.text import table as text_table
 
 NORMAL_CUT = (float(stats.norm.cdf(-4.0)), float(stats.norm.cdf(4.0)))
 
@@ -231,5 +232,13 @@ def report(r, outcome: UncertaintyOutcome, context: dict) -> None:
              outcome.folder / "histograms.png")
 
 
-STEP = StepType(type="uncertainty", run=run, read=read, plots=plots, report=report,
-                         marker="uncertainty.csv")
+def summary(outcome: UncertaintyOutcome) -> list[str]:
+    i = outcome.info
+    return [f"{i['samples']} samples around the {i['design']} ({i['failed']} failed)",
+            text_table(outcome.table, ["response", "mean", "std", "p5", "p50", "p95"]),
+            *(f"  P({r['check']} at {r['speed_km_h']:g} km/h) = {r['probability']:.3f} "
+              f"[{r['ci_low']:.3f}, {r['ci_high']:.3f}]" for r in i["en50119"])]
+
+
+STEP = StepType(type="uncertainty", run=run, read=read, plots=plots, report=report, marker="uncertainty.csv",
+                summary=summary)
