@@ -218,8 +218,6 @@ def blame(field: str, path: Path | str, sources: dict[str, Path] | None = None,
     return str(path), field
 
 
-_UNION_TAGS = {"plackett-burman", "ccd", "fit-rsm", "optimise-de", "sweep", "morris", "sobol", "nsga2", "uncertainty",
-               "calibrate"}
 _LEADING_FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*(?:\.[A-Za-z_][A-Za-z0-9_]*(?:\[\d+\])*)*): ")
 
 
@@ -236,10 +234,11 @@ def format_validation_error(exc: ValidationError, path: Path | str, model: type[
         overridden = dict.fromkeys(overridden, "--set")
     lines = []
     for err in exc.errors():
-        # a tagged union puts its tag in the location (steps[0].sobol.n): leave it out
+        # a tagged union puts its tag in the location (steps[0].sobol.n, catenary.line.sections): leave it
+        # out (whatever the step types are: the config layer does not name them)
         full = err["loc"]
         loc = [p for i, p in enumerate(full) if not (i >= 2 and isinstance(full[i - 1], int) and full[i - 2] == "steps"
-                                                     and isinstance(p, str) and p in _UNION_TAGS)
+                                                     and isinstance(p, str))
                and not (i == 1 and full[0] == "catenary" and p in ("section", "line"))]
         msg = err["msg"]
         if msg.startswith("Value error, "):
