@@ -74,7 +74,7 @@ class Misfit:
                        speeds_km_h=self.speeds, solver=self.solver, meta=vals, bands_Hz=self.bands)
 
     def simulated(self, row: dict[str, Any]) -> list[float]:
-        from pantocli.study.runner import band_column, stat_column
+        from pantocli.study.columns import band_column, stat_column
 
         out = []
         for t in self.targets:

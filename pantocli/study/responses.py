@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from pantocli.study.runner import stat_column
+from pantocli.study.columns import stat_column
 from pantocli.study.schema import Response
 
 

@@ -34,6 +34,7 @@ from pydantic import ValidationError
 from pantocli import __version__
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError, PantoError
+from pantocli.study.columns import at_speed, band_column, stat_column
 
 
 @dataclass(frozen=True)
@@ -58,20 +59,6 @@ class RunSpec:
         if self.windows_m:
             payload["windows"] = [list(w) for w in self.windows_m]
         return hashlib.sha256(json.dumps(payload, sort_keys=True, default=float).encode()).hexdigest()[:16]
-
-
-def band_column(lo: float, hi: float, speed_km_h: float) -> str:
-    """Column of a PSD band power in runs.csv, e.g. ``band_power_0_5Hz@305kmh`` [N^2]."""
-    return f"band_power_{lo:g}_{hi:g}Hz@{speed_km_h:g}kmh"
-
-
-def stat_column(statistic: str, speed_km_h: float, pantograph: int = 1,
-                window_m: tuple[float, float] | None = None) -> str:
-    """Column name of a statistic in runs.csv, e.g. ``std_contact_force_N@305kmh`` (``_p2`` for others;
-    over a response's own window ``std_contact_force_N@305kmh@350-500m``)."""
-    sfx = "" if pantograph == 1 else f"_p{pantograph}"
-    win = "" if window_m is None else f"@{window_m[0]:g}-{window_m[1]:g}m"
-    return f"{statistic}{sfx}@{speed_km_h:g}kmh{win}"
 
 
 _CACHE = None   # the worker's ModelCache: catenaries and factorisations it has built
@@ -170,7 +157,7 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
                 row[stat_column("en50119_pass", sp.speed_km_h, p.index + 1)] = bool(p.checks["en50119_pass"])
                 row[stat_column("en50367_pass", sp.speed_km_h, p.index + 1)] = bool(
                     p.checks["en50367_mean_below_upper_limit"])
-            row[f"speed_over_wave_speed@{sp.speed_km_h:g}kmh"] = sp.pantographs[0].checks["speed_over_wave_speed"]
+            row[at_speed("speed_over_wave_speed", sp.speed_km_h)] = sp.pantographs[0].checks["speed_over_wave_speed"]
             for win in specs[k].windows_m:        # the responses' own windows (an overlap, say)
                 for p in sp.pantographs:
                     st = statistics(pts[i][0], sp.result, sp.filtered_N, p.index, window=win)

@@ -26,6 +26,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validat
 
 from pantocli.config.schema import RunName
 from pantocli.post.statistics import STATISTIC_NAMES
+from pantocli.study.columns import at_speed
 
 
 class _Frozen(BaseModel):
@@ -90,7 +91,7 @@ class Response(_Frozen):
     def outputs(self) -> list[str]:
         """The names of the values this response gives: itself, or one per speed with ``each``."""
         if self.speeds_km_h is not None and self.aggregate == "each":
-            return [f"{self.name}@{v:g}kmh" for v in self.speeds_km_h]
+            return [at_speed(self.name, v) for v in self.speeds_km_h]
         return [self.name]
 
 
@@ -384,7 +385,7 @@ class Target(_Frozen):
     @property
     def label(self) -> str:
         what = self.statistic or f"band_power_{self.band_Hz[0]:g}_{self.band_Hz[1]:g}Hz"
-        return f"{what}@{self.speed_km_h:g}kmh"
+        return at_speed(what, self.speed_km_h)
 
     @property
     def sigma(self) -> float:

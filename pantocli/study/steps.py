@@ -19,10 +19,11 @@ from pantocli.errors import ConfigError, StudyError
 from pantocli.io.study_io import RunsTable, now_iso, read_json, write_manifest, write_table
 from pantocli.io.writers import write_json
 from pantocli.study import designs, rsm
+from pantocli.study.columns import at_speed, stat_column
 from pantocli.study.load import Study
 from pantocli.study.optimise import DEResult, DESettings, SurfaceObjective, minimise, penalised
 from pantocli.study.responses import add_responses, outputs_of, speeds_of, windows_of
-from pantocli.study.runner import Runner, RunSpec, execute, stat_column
+from pantocli.study.runner import Runner, RunSpec, execute
 from pantocli.study.schema import (
     CCDStep,
     FitRSMStep,
@@ -481,7 +482,7 @@ def sweep_step(ctx: StudyContext, step: SweepStep) -> SweepOutcome:
             opt = read_json(path)
             overrides.update({opt["paths"][n]: v for n, v in opt["x"].items()})
         for v in step.speeds_km_h:
-            rid = f"{var.name}@{v:g}kmh"
+            rid = at_speed(var.name, v)
             specs.append(RunSpec(run_id=rid, base=base, overrides=overrides, speeds_km_h=(float(v),),
                                  solver=cfg.solver, meta={"variant": var.name, "speed_km_h": float(v)}))
             variant_of[rid] = var.name
@@ -497,7 +498,7 @@ def sweep_step(ctx: StudyContext, step: SweepStep) -> SweepOutcome:
         ok = r["status"] == "ok"
         row["en50119_pass"] = bool(r.get(stat_column("en50119_pass", v))) if ok else False
         row["en50367_pass"] = bool(r.get(stat_column("en50367_pass", v), True)) if ok else False
-        row["speed_over_wave_speed"] = r.get(f"speed_over_wave_speed@{v:g}kmh", float("nan"))
+        row["speed_over_wave_speed"] = r.get(at_speed("speed_over_wave_speed", v), float("nan"))
         rows.append(row)
     table = pd.DataFrame(rows)
     admissible = {}

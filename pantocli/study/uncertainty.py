@@ -100,7 +100,7 @@ def summarise(values: dict[str, NDArray], ok: NDArray) -> pd.DataFrame:
 def en50119_risk(rows: list[dict[str, Any]] | None, speeds: tuple[float, ...]) -> list[dict[str, Any]]:
     """The probability of failing each EN 50119 check at each speed, from the runs' rows."""
     from pantocli.post.statistics import EN50119_MAX_N
-    from pantocli.study.runner import stat_column
+    from pantocli.study.columns import stat_column
 
     if not rows:
         return []

@@ -90,7 +90,8 @@ def test_residuals_and_runs(calibrated):
 
 def test_a_band_power_target_is_computed(tmp_path):
     """Band powers of the filtered force are added to a run's row when a target asks for one."""
-    from pantocli.study.runner import RunSpec, band_column, execute_many
+    from pantocli.study.columns import band_column
+    from pantocli.study.runner import RunSpec, execute_many
 
     cfg = load_config(DATA / "tiny.yaml")
     row = execute_many([RunSpec(run_id="b", base=cfg.model_dump(mode="json"), overrides={}, speeds_km_h=(250.0,),
