@@ -166,6 +166,12 @@ def preflight(study: Study, backend: str = "loky", scheduler: str | None = None,
                     problems += [f"{where}.measured.file: {p}" for p in exc.problems]
             problems += _corners(study, list(step.unknowns), sorted(set(speeds)), where, "the unknowns' box")
         elif isinstance(step, UncertaintyStep):
+            sections = getattr(study.base.catenary, "sections", None)
+            if step.line is not None and sections is not None:
+                problems.append(f"{where}.line: line tolerances draw one catenary's irregularity; the base config's "
+                                f"catenary is a line of tension sections ({', '.join(s.name for s in sections)}), "
+                                "which this step does not scatter yet: give tolerances of factors, or run it on one "
+                                "section's run file")
             if step.objective == "simulator" and step.design.set is not None:
                 speeds = _response_speeds(study, step.responses)
                 point = {cfg.factor(n).path: v for n, v in step.design.set.items()}

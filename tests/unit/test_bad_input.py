@@ -446,10 +446,12 @@ def _overlap(edit=None, run_edit=None):
     return files
 
 
-def _overlap_study(tmp, window):
+def _overlap_study(tmp, window, steps=None):
     study = yaml.safe_load((ROOT / "studies" / "overlap.yaml").read_text())
     study["base_config"] = str(CONFIGS / "s50-1-overlap-305.yaml")
     study["responses"][0]["window_m"] = window
+    if steps is not None:
+        study["steps"] = steps
     p = tmp / "study.yaml"
     p.write_text(yaml.safe_dump(study))
     return ["study", str(p), "--out", "{out}"]
@@ -491,6 +493,9 @@ CASES.update({
                                                  ["responses[0].window_m:", "anchor of section A at 550 m"]),
     "overlap_response_window_not_run": Case(lambda tmp: _overlap_study(tmp, [10.0, 100.0]),
                                             ["responses[0].window_m:", "is not all run over"]),
+    "overlap_line_tolerances": Case(lambda tmp: _overlap_study(tmp, [400.0, 450.0], steps=[
+        {"type": "uncertainty", "name": "u", "line": {"dropper_length_sd_mm": 5.0}, "samples": 4}]),
+        ["steps[0] (u).line:", "a line of tension sections (A, B)"]),
     "overlap_two_windows": Case(_overlap(run_edit=lambda r: r["run"].update(window_m=[350.0, 500.0])),
                                 ["run.yaml: run.window_spans:", "one of them"]),
 })
