@@ -39,6 +39,7 @@ from pantocli.config.loader import load_config  # noqa: E402
 from pantocli.model.catenary import build_catenary  # noqa: E402
 from pantocli.model.system import build_system  # noqa: E402
 from pantocli.solve.fast import simulate_batch  # noqa: E402
+from pantocli.solve.kernels import STAGES  # noqa: E402
 
 SPEED = 305.0
 PANTOGRAPH = {"pantograph.masses_kg[0]": 6.0, "pantograph.masses_kg[1]": 12.0, "pantograph.masses_kg[2]": 10.0,
@@ -54,7 +55,13 @@ def irregular(k: int) -> dict:
         "random": {"rms_mm": 1.5, "wavelength_min_m": 1.0, "wavelength_max_m": 10.0, "seed": 2000 + k}}}
 
 
+MIXED_SPEEDS = (305.0, 320.0, 335.0, 350.0, 365.0, 380.0, 395.0, 410.0)
+
+
 def variants(cfg, kind: str, n: int, seed: int = 1):
+    if kind == "mixed-speed":      # the seed pantograph at 8 speeds in one batch (one factorisation)
+        cat = build_catenary(cfg.catenary, cfg.run)
+        return [build_system(cfg, v, cat) for v in MIXED_SPEEDS[:n]]
     if kind == "irregular-line":
         return [build_system(cfg.updated(irregular(k)), SPEED) for k in range(n)]
     rng = np.random.default_rng(seed)
@@ -72,9 +79,17 @@ def timed(systems, repeat: int):
     for _ in range(repeat):
         t0 = time.perf_counter()
         res = simulate_batch(systems)
-        best_total = min(best_total, time.perf_counter() - t0)
+        total = time.perf_counter() - t0
+        if res[0].loop_time_s * len(systems) < best_loop:
+            stages = [v * len(systems) for v in res[0].stage_time_s]
+        best_total = min(best_total, total)
         best_loop = min(best_loop, res[0].loop_time_s * len(systems))
-    return best_loop, best_total, res
+    return best_loop, best_total, res, stages
+
+
+def breakdown(label: str, stages: list[float], n: int, steps: int) -> str:
+    """The loop's time by stage, in microseconds per variant-step."""
+    return f"  {label:26s}" + "".join(f"{v / n / steps * 1e6:10.1f}" for v in stages)
 
 
 def memory(n: int) -> None:
@@ -96,8 +111,9 @@ def main() -> None:
     cfg = load_config(ROOT / "configs" / "s50-1-305.yaml")
     single = variants(cfg, "pantograph", 1)
     simulate_batch(single)  # compile or load the numba cache
-    loop1, total1, res = timed(single, 3)
+    loop1, total1, res, stages1 = timed(single, 3)
     steps = len(res[0].t_s) - 1
+    rows = [("single run", stages1, 1)]
     print(f"seed case: {single[0].n} unknowns, {steps} steps, one core")
     print(f"{'':28s}{'loop [s]':>9s}{'solve [s]':>10s}{'us/variant-step':>17s}{'loop ratio':>12s}{'solve ratio':>12s}")
     print(f"{'single run':28s}{loop1:9.3f}{total1:10.3f}{loop1 / steps * 1e6:17.1f}{1.0:11.2f}x{1.0:11.2f}x")
@@ -105,12 +121,35 @@ def main() -> None:
         for n in sizes:
             systems = variants(cfg, kind, n)
             simulate_batch(systems)
-            loop, total, _ = timed(systems, 2)
+            loop, total, _, stages = timed(systems, 2)
+            rows.append((f"{n} {kind} variants", stages, n))
             if kind == "pantograph" and n == 8:
                 loop8 = loop
             extra = f"  ({loop8 / loop:.2f}x the 8 pantograph variants)" if kind == "irregular-line" else ""
             print(f"{f'{n:2d} {kind} variants':28s}{loop:9.3f}{total:10.3f}{loop / n / steps * 1e6:17.1f}"
                   f"{loop1 * n / loop:11.2f}x{total1 * n / total:11.2f}x{extra}")
+    # mixed speeds: 8 lanes at 305 - 410 km/h against the same 8 runs one at a time (their own
+    # numbers of steps: the ratio is of the runs' total times)
+    systems = variants(cfg, "mixed-speed", 8)
+    simulate_batch(systems)
+    loop, total, res8, stages = timed(systems, 2)
+    one_loop = one_total = 0.0
+    for s in systems:
+        lp, tt, _, _ = timed([s], 1)
+        one_loop += lp
+        one_total += tt
+    steps8 = sum(len(r.t_s) - 1 for r in res8)
+    rows.append(("8 speeds, one batch", stages, 8))
+    print(f"{' 8 speeds (305-410 km/h)':28s}{loop:9.3f}{total:10.3f}{loop / steps8 * 1e6:17.1f}"
+          f"{one_loop / loop:11.2f}x{one_total / total:11.2f}x  (against the 8 runs one at a time: "
+          f"{one_loop:.3f} s loop, {one_total:.3f} s solve)")
+    print("\nwhere the loop's time goes (us per variant-step; cycle counts of each stage, the last "
+          "row per step of a lane that is still running)")
+    print(f"  {'':26s}" + "".join(f"{h.split()[0][:9]:>10s}" for h in STAGES))
+    for label, st, n in rows[:-1]:
+        print(breakdown(label, st, n, steps))
+    print(f"  {rows[-1][0]:26s}" + "".join(f"{v / steps8 * 1e6:10.1f}" for v in rows[-1][1]))
+    print("  stages: " + "; ".join(STAGES))
     for n in (1, 16):
         out = subprocess.run([sys.executable, __file__, "--memory", str(n)], capture_output=True, text=True, check=True)
         print(f"peak resident memory, a process running {n:2d} pantograph variant(s): "

@@ -150,15 +150,17 @@ def catenary_build_key(config: SimulationConfig) -> str:
 
 
 def batch_key(config: SimulationConfig, speed_km_h: float) -> tuple:
-    """Design points with equal keys share a mesh, speed, time step, integrator, train and run
-    positions, and can go through the solver as lanes of one batch."""
+    """Design points with equal keys share a mesh, time step, integrator, train and run
+    positions, and can go through the solver as lanes of one batch. The speed is not in it: lanes
+    at different speeds run their own head positions on the shared time grid (``speed_km_h`` is
+    kept in the signature for the callers that key a point)."""
     cat, run = config.catenary, config.run
     if isinstance(cat, LineConfig):
         mesh = tuple((s.start_m, tuple(s.catenary.key_points_m())) for s in cat.sections)
     else:
         mesh = ((cat.n_spans, cat.span_length_m, tuple(cat.dropper_positions_m)) if cat.uniform_mesh
                 else tuple(cat.key_points_m()))
-    return (mesh, run.element_length_m, float(speed_km_h),
+    return (mesh, run.element_length_m,
             run.time_step_s, run.integrator, run.hht_alpha if run.integrator == "hht" else 0.0,
             run.start_position_m, run.end_position_m, tuple(config.train.pantograph_offsets_m),
             len(config.pantograph.masses_kg))
@@ -224,6 +226,9 @@ def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = 
     for i in systems:
         groups.setdefault(batch_key(*points[i]), []).append(i)
     for members in groups.values():
+        # slowest first: lanes of one batch at close speeds need close numbers of steps (the
+        # batch runs until its slowest lane is done)
+        members.sort(key=lambda i: points[i][1])
         step = max_batch or len(members)
         for k in range(0, len(members), step):
             chunk = members[k:k + step]

@@ -92,6 +92,7 @@ class SimulationResult:
     active_set_iterations: int               # total over all steps
     solver: str
     loop_time_s: float = 0.0                 # wall time of the time loop alone [s]
+    stage_time_s: tuple[float, ...] = ()     # the loop's time by stage (fast solver: kernels.STAGES) [s]
     # a line of several tension sections: each wire's share and its height under each head
     wire_names: tuple[str, ...] = ()         # (n_wires,) the sections' names; () for a catenary of one section
     wire_force_N: NDArray[np.float64] | None = None     # (n_t, n_pantographs, n_wires) unfiltered

@@ -1,9 +1,11 @@
 """The fast solver (default): B design points on one mesh advance in lockstep through one compiled
 loop; a single run is the batch of one.
 
-``simulate_batch(systems)`` takes systems that share the mesh, the speed, the time step and
-integrator, the train (pantograph offsets, number of masses) and the run's positions; they may
-differ in anything else. Points that differ only in the pantograph, its static or aerodynamic
+``simulate_batch(systems)`` takes systems that share the mesh, the time step and integrator, the
+train (pantograph offsets, number of masses) and the run's positions; they may differ in anything
+else, the speed included: each lane then has its own head positions and number of steps on the
+shared time grid, and the batch ends as the slowest lane leaves the line (a lane whose run has
+ended is carried along, no longer solved). Points that differ only in the pantograph, its static or aerodynamic
 force, or the contact stiffness share the catenary's factorisation (one banded LDL^T); points that
 change catenary values (tensions, masses, dropper or support stiffness, damping) carry their own
 factors per lane. The stages and their equations are in :mod:`pantocli.solve.kernels`; the
@@ -25,7 +27,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from pantocli.errors import ConvergenceError
-from pantocli.model.system import System
+from pantocli.model.system import ABSENT_M, System
 from pantocli.solve import kernels as kn
 from pantocli.solve.common import (
     MAX_ACTIVE_SET_ITERATIONS,
@@ -158,7 +160,7 @@ def _check_compatible(systems: list[System]) -> None:
     r0 = s0.config.run
     for i, s in enumerate(systems[1:], start=1):
         r = s.config.run
-        same = (s.speed_m_s == s0.speed_m_s and r.time_step_s == r0.time_step_s
+        same = (r.time_step_s == r0.time_step_s
                 and r.integrator == r0.integrator and (r.integrator != "hht" or r.hht_alpha == r0.hht_alpha)
                 and r.start_position_m == r0.start_position_m and r.end_position_m == r0.end_position_m
                 and np.array_equal(s.offsets_m, s0.offsets_m) and s.n_p == s0.n_p
@@ -167,8 +169,8 @@ def _check_compatible(systems: list[System]) -> None:
                 and np.array_equal(s.cat.dropper_m, s0.cat.dropper_m)
                 and s.config.catenary.length_m == s0.config.catenary.length_m)
         if not same:
-            raise ValueError(f"simulate_batch: lane {i} is not on lane 0's mesh, speed, time step, integrator "
-                             "and train; run it in another batch")
+            raise ValueError(f"simulate_batch: lane {i} is not on lane 0's mesh, time step, integrator, train "
+                             "and run positions; run it in another batch")
 
 
 def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = None) \
@@ -265,10 +267,17 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         kc=np.array([s.contact_stiffness_N_m for s in lanes], dtype=float),
     )
 
-    t = time_grid(s0)
-    x = np.ascontiguousarray(s0.positions_m(t))
-    n_t = x.shape[0]
-    gap = np.ascontiguousarray(np.stack([s.contact_gap_m(x) for s in lanes], axis=-1))   # (n_t, n_c, B)
+    # every lane its own speed: its own positions and number of steps on the shared time grid (a
+    # faster lane leaves the line earlier); the batch runs until the slowest lane is done
+    grids = [time_grid(s) for s in lanes]
+    ends = np.array([len(g) for g in grids], dtype=np.int64)
+    n_t = int(ends.max())
+    t = grids[int(np.argmax(ends))]
+    x = np.ascontiguousarray(np.stack([s.positions_m(t) for s in lanes], axis=-1))        # (n_t, n_pan, B)
+    gap = np.full((n_t, nct, B), ABSENT_M)                                                # (n_t, n_c, B)
+    for b, s in enumerate(lanes):
+        gap[:ends[b], :, b] = s.contact_gap_m(x[:ends[b], :, b])
+    one_position = all(s.speed_m_s == s0.speed_m_s for s in lanes)
     geo = kn.Geometry(xn=cat0.mesh.x_m, elem_dofs=s0.elem_dofs.astype(np.int64), wn=s0.wire_nodes.astype(np.int64),
                       we=s0.wire_elems.astype(np.int64), cp=cpan.astype(np.int64),
                       cw=s0.contact_wire.astype(np.int64), x=x, r=gap)
@@ -293,7 +302,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     for b, (s, u) in enumerate(zip(lanes, u_lanes, strict=True)):
         slack[:, b] = s.cat.dropper_e0_m + u[s.cat.dropper_m] - u[s.cat.dropper_c] < 0.0
         for ci in range(nct):
-            idx, val = s.contact_vector(ci, float(x[0, cpan[ci]]))
+            idx, val = s.contact_vector(ci, float(x[0, cpan[ci], b]))
             delta = float(val @ u[idx]) - gap[0, ci, b]
             contact[ci, b] = delta > 0.0
             force[0, ci, b] = s.contact_stiffness_N_m * max(delta, 0.0)
@@ -301,19 +310,23 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         for p in range(n_pan):
             head[0, p, b] = u[s.head_index(p)]
         sup_h[0, :, b] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
-    zc = np.zeros((nct, n)) if shared else np.zeros((nct, G, n, L))
+    zc = np.zeros((nct, n)) if shared and one_position else np.zeros((nct, G, n, L))
     cor = kn.Work(zc=zc, zlo=np.zeros(nct, dtype=np.int64), zhi=np.zeros(nct, dtype=np.int64),
-                  gidx=np.zeros((nct, 4), dtype=np.int64), gval=np.zeros((nct, 4)), slack=slack,
+                  gidx=np.zeros((nct, 4, B), dtype=np.int64), gval=np.zeros((nct, 4, B)), slack=slack,
                   contact=contact, cs=np.zeros((nd, B)), csl=np.zeros((nd, B)), sl=np.zeros(nd, dtype=np.int64),
                   cpc=np.zeros((nct, B)), hpc=np.zeros((n_pan, B)))
     fail = -np.ones(B, dtype=np.int64)
     fail[list(start_errors)] = 0
-    rec = kn.Records(force=force, pen=pen, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64), fail=fail)
+    rec = kn.Records(force=force, pen=pen, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64), fail=fail,
+                     end=ends)
     c = (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha)
 
+    prof = np.zeros(len(kn.STAGES), dtype=np.int64)
     t_loop = time.perf_counter()
-    kn.time_loop(LaneWidth(L), _ONE, hht, c, cat, pan, geo, st, cor, rec, MAX_ACTIVE_SET_ITERATIONS)
+    kn.time_loop(LaneWidth(L), _ONE, hht, c, cat, pan, geo, st, cor, rec, MAX_ACTIVE_SET_ITERATIONS, prof)
     t_loop = time.perf_counter() - t_loop
+    # the loop's time split by stage (cycle counts; a share of the loop's wall time, per lane)
+    stages = tuple(float(v) for v in t_loop / n_lanes * prof / max(int(prof.sum()), 1))
 
     out: list[SimulationResult | ConvergenceError] = []
     support_x = cat0.mesh.x_m[cat0.mesh.support_nodes]
@@ -324,14 +337,17 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         if rec.fail[b] >= 0:
             k = int(rec.fail[b])
             out.append(ConvergenceError(f"fast solver: the active set did not settle (or the run diverged) at "
-                                        f"t = {t[k]:.4f} s, x = {x[k, 0]:.2f} m"))
+                                        f"t = {t[k]:.4f} s, x = {x[k, 0, b]:.2f} m"))
             continue
-        hb = np.ascontiguousarray(head[:, :, b])
+        m = int(ends[b])
+        hb = np.ascontiguousarray(head[:m, :, b])
+        xb = np.ascontiguousarray(x[:m, :, b])
         out.append(SimulationResult(
-            speed_m_s=s.speed_m_s, t_s=t, position_m=x, head_displacement_m=hb,
-            support_height_m=np.ascontiguousarray(sup_h[:, :, b]), support_x_m=support_x,
+            speed_m_s=s.speed_m_s, t_s=t[:m].copy(), position_m=xb, head_displacement_m=hb,
+            support_height_m=np.ascontiguousarray(sup_h[:m, :, b]), support_x_m=support_x,
             active_set_iterations=int(rec.iters[b]), solver="fast", loop_time_s=t_loop / n_lanes,
-            **per_wire(s, force[:, :, b], wire_heights(s, x, hb, pen[:, :, b], gap[:, :, b])),
+            stage_time_s=stages,
+            **per_wire(s, force[:m, :, b], wire_heights(s, xb, hb, pen[:m, :, b], gap[:m, :, b])),
         ))
     return out
 

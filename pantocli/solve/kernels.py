@@ -75,7 +75,7 @@ from numba import njit
 from numba.extending import overload
 
 from pantocli.model.contact import contact_geometry
-from pantocli.solve.simd import absmax, load, splat, store, zeros
+from pantocli.solve.simd import absmax, cycles, load, splat, store, zeros
 
 _FM = {"contract"}      # fused multiply-add only; no reassociation
 
@@ -90,21 +90,24 @@ Catenary = namedtuple("Catenary", "U dinv cols Mv Cv f Zd dlo dhi DZ e0 kd dm dc
 Pantographs = namedtuple("Pantographs", "Mp Cp Ainv fp kc")
 # xn (n_nodes,) node positions; elem_dofs (n_el, 4), wire after wire; wn, we (n_wires + 1,) the
 # node and element ranges of each contact wire; cp, cw (n_c,) each contact's pantograph and wire
-# (n_c = n_pan * n_wires contacts); x (n_t, n_pan) head positions per step; r (n_t, n_c, B) the
+# (n_c = n_pan * n_wires contacts); x (n_t, n_pan, B) head positions per step and lane (lanes
+# may run at different speeds: their own positions, one time step); r (n_t, n_c, B) the
 # running surface's offset under each contact, per lane (its line's irregularity; far up where
 # the contact's wire does not reach the head)
 Geometry = namedtuple("Geometry", "xn elem_dofs wn we cp cw x r")
 # y (G, n, L) solve buffer; p, q (G, n, L) state; s, acc, res HHT state (or (1, 1, 1) unused);
 # pp, pq, ps, pacc, pres (n_pan, n_p, B) the pantographs' state; u0p (n_pan, n_p, B)
 State = namedtuple("State", "y p q s acc res pp pq ps pacc pres u0p")
-# zc (n_c, n) / (n_c, G, n, L) contact columns, zero outside rows [zlo, zhi); gidx, gval (n_c, 4) contact geometry;
+# zc (n_c, n) / (n_c, G, n, L) contact columns, zero outside rows [zlo, zhi) (shared: every lane
+# at the same positions on one factor; per lane otherwise); gidx, gval (n_c, 4, B) contact geometry;
 # slack (nd, B), contact (n_c, B) active sets; cs (nd, B) dropper coefficients; csl (nd, B)
 # and sl (nd,) the same for the droppers slack in some lane; cpc (n_c, B) contact coefficients;
 # hpc (n_pan, B) their sum over each head's contacts
 Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc")
 # force, pen (n_t, n_c, B) contact force and penetration; head (n_t, n_pan, B); sup (n_t, n_sup, B);
-# iters (B,) active-set passes; fail (B,) the step a lane failed at (-1: none)
-Records = namedtuple("Records", "force pen head sup iters fail")
+# iters (B,) active-set passes; fail (B,) the step a lane failed at (-1: none); end (B,) the steps of
+# each lane's run (a faster lane leaves the line earlier: from then on it is carried, not solved)
+Records = namedtuple("Records", "force pen head sup iters fail end")
 BAND = 5                # half-bandwidth of the catenary matrices (node-by-node [w_c, t_c, w_m, t_m])
 
 
@@ -451,53 +454,78 @@ def pantograph_update_rhs(do_update, hht, c, pan, st, cpc):
 
 
 @njit(cache=True, fastmath=_FM)
-def contact_columns(w, w_one, cat, geo, step, cor):
+def contact_columns(w, w_one, cat, geo, step, cor, end):
     """Stage 2: the contact geometry of every contact (head and wire) at this step and
-    ``z_c = A^-1 g_c`` (the wire part; one single-lane solve when the factor is shared, one per
-    lane group otherwise; none for a wire that does not reach the head)."""
+    ``z_c = A^-1 g_c`` (the wire part). Shared columns (every lane at the same position on one
+    factor): one single-lane solve. Per-lane columns (the lanes' own factors, or their own
+    positions): one solve per lane group over the rows its lanes' columns need. None for a wire
+    that does not reach the head, or a lane whose run has ended."""
     nct = geo.cp.shape[0]
     zc = cor.zc
+    B = cor.gidx.shape[2]
+    shared = zc.ndim == 2
+    G = 1 if shared else zc.shape[1]
+    L = B // G
+    starts = np.empty(G, dtype=np.int64)
+    ends = np.empty(G, dtype=np.int64)
     for pi in range(nct):
         w_ = geo.cw[pi]
-        idx, val = contact_geometry(geo.xn[geo.wn[w_]:geo.wn[w_ + 1]], geo.elem_dofs[geo.we[w_]:geo.we[w_ + 1]],
-                                    geo.x[step, geo.cp[pi]])
-        start = -1
-        for k in range(4):
-            cor.gidx[pi, k] = idx[k]
-            cor.gval[pi, k] = val[k]
-            if idx[k] >= 0 and (start < 0 or idx[k] < start):
-                start = idx[k]
+        xw = geo.xn[geo.wn[w_]:geo.wn[w_ + 1]]
+        ed = geo.elem_dofs[geo.we[w_]:geo.we[w_ + 1]]
         zp = zc[pi]
-        end = -1
-        for k in range(4):
-            end = max(end, idx[k])
         _clear(zp, cor.zlo[pi], cor.zhi[pi])
-        if start >= 0:
-            _fill_contact_column(zp, idx, val)
-            cor.zlo[pi], cor.zhi[pi] = _contact_solve(w, w_one, cat.U, cat.dinv, zp, start, end)
-        else:
-            cor.zlo[pi], cor.zhi[pi] = 0, 0
+        starts[:] = -1
+        ends[:] = -1
+        for b in range(1 if shared else B):
+            if step >= end[b]:
+                for k in range(4):
+                    cor.gidx[pi, k, b] = -1
+                    cor.gval[pi, k, b] = 0.0
+                continue
+            idx, val = contact_geometry(xw, ed, geo.x[step, geo.cp[pi], b])
+            g = b // L
+            for k in range(4):
+                cor.gidx[pi, k, b] = idx[k]
+                cor.gval[pi, k, b] = val[k]
+                if idx[k] >= 0:
+                    if starts[g] < 0 or idx[k] < starts[g]:
+                        starts[g] = idx[k]
+                    ends[g] = max(ends[g], idx[k])
+            _fill_contact_column(zp, idx, val, g, b % L)
+        if shared:
+            for b in range(1, B):
+                for k in range(4):
+                    cor.gidx[pi, k, b] = cor.gidx[pi, k, 0]
+                    cor.gval[pi, k, b] = cor.gval[pi, k, 0]
+        cor.zlo[pi], cor.zhi[pi] = _contact_solve(w, w_one, cat.U, cat.dinv, zp, starts, ends)
 
 
-def _contact_solve(w, w_one, U, dinv, zp, start, end):
-    """``zp <- A^-1 zp`` for a contact vector (nonzero in rows start..end) on its support only;
-    returns the rows [lo, hi) outside which the result is zero. One scalar solve when the factor
-    is shared (zp is 1-D), one per lane group with the lanes' own factors (zp is (G, n, L))."""
+def _contact_solve(w, w_one, U, dinv, zp, starts, ends):
+    """``zp <- A^-1 zp`` for a contact vector (nonzero in rows starts[g]..ends[g] of group g; -1:
+    none) on its support only; returns the rows [lo, hi) outside which the result is zero. One
+    scalar solve when the column is shared (zp is 1-D), one per lane group otherwise (zp is
+    (G, n, L); the factor the lanes' own or shared)."""
     raise NotImplementedError
 
 
 @overload(_contact_solve)
-def _contact_solve_impl(w, w_one, U, dinv, zp, start, end):
+def _contact_solve_impl(w, w_one, U, dinv, zp, starts, ends):
     if zp.ndim == 1:
-        def impl(w, w_one, U, dinv, zp, start, end):
-            return solve_local(w_one, U, dinv, zp.reshape((1, zp.shape[0], 1)), 0, start, end)
+        def impl(w, w_one, U, dinv, zp, starts, ends):
+            if starts[0] < 0:
+                return 0, 0
+            return solve_local(w_one, U, dinv, zp.reshape((1, zp.shape[0], 1)), 0, starts[0], ends[0])
         return impl
     if zp.ndim == 3:
-        def impl(w, w_one, U, dinv, zp, start, end):
+        def impl(w, w_one, U, dinv, zp, starts, ends):
             lo, hi = zp.shape[1], 0
             for g in range(zp.shape[0]):
-                a, b = solve_local(w, U, dinv, zp, g, start, end)
+                if starts[g] < 0:
+                    continue
+                a, b = solve_local(w, U, dinv, zp, g, starts[g], ends[g])
                 lo, hi = min(lo, a), max(hi, b)
+            if hi == 0:
+                return 0, 0
             return lo, hi
         return impl
     return None
@@ -558,23 +586,25 @@ def solve_local(w, U, dinv, y, g, start, end):
     return i + 1, hi
 
 
-def _fill_contact_column(zp, idx, val):
+def _fill_contact_column(zp, idx, val, g, ln):
+    """Add the wire part of one contact vector: to the shared column (1-D), or to lane ``ln`` of
+    group ``g`` (3-D)."""
     raise NotImplementedError
 
 
 @overload(_fill_contact_column)
-def _fill_impl(zp, idx, val):
+def _fill_impl(zp, idx, val, g, ln):
     if zp.ndim == 1:
-        def impl(zp, idx, val):
+        def impl(zp, idx, val, g, ln):
             for k in range(4):
                 if idx[k] >= 0:
                     zp[idx[k]] += val[k]
         return impl
     if zp.ndim == 3:
-        def impl(zp, idx, val):
+        def impl(zp, idx, val, g, ln):
             for k in range(4):
                 if idx[k] >= 0:
-                    zp[:, idx[k], :] += val[k]
+                    zp[g, idx[k], ln] += val[k]
         return impl
     return None
 
@@ -660,7 +690,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
     for j in range(nd):
         cor.cs[j, :] = 0.0
     for b in range(B):
-        if rec.fail[b] >= 0:
+        if rec.fail[b] >= 0 or step >= rec.end[b]:
             continue
         g, ln = b // L, b % L
         kd = cat.kd[b]
@@ -669,20 +699,20 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
         for q in range(npan):
             s = st.u0p[cp[q], 0, b]
             for k in range(4):
-                if gidx[q, k] >= 0:
-                    s += gval[q, k] * y[g, gidx[q, k], ln]
+                if gidx[q, k, b] >= 0:
+                    s += gval[q, k, b] * y[g, gidx[q, k, b], ln]
             gu0[q] = s - geo.r[step, q, b]
             for j in range(nd):
                 s = 0.0
                 for k in range(4):
-                    if gidx[q, k] >= 0:
-                        s += gval[q, k] * z_at(cat.Zd, j, gidx[q, k], b, L)
+                    if gidx[q, k, b] >= 0:
+                        s += gval[q, k, b] * z_at(cat.Zd, j, gidx[q, k, b], b, L)
                 GZ[q, j] = s
             for pp in range(npan):
                 s = pan.Ainv[0, 0, b] if cp[pp] == cp[q] else 0.0
                 for k in range(4):
-                    if gidx[q, k] >= 0:
-                        s += gval[q, k] * z_at(cor.zc, pp, gidx[q, k], b, L)
+                    if gidx[q, k, b] >= 0:
+                        s += gval[q, k, b] * z_at(cor.zc, pp, gidx[q, k, b], b, L)
                 GG[q, pp] = s
         for j in range(nd):
             du0[j] = cat.e0[j, b] + y[g, cat.dm[j], ln] - y[g, cat.dc[j], ln]
@@ -795,10 +825,15 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
 # the time loop
 
 
+# stages of the breakdown kept in ``prof`` (cycles, summed over the steps)
+STAGES = ("backward sweep", "contact columns", "active sets", "update + rhs + forward sweep", "pantographs")
+
+
 @njit(cache=True, fastmath=_FM, nogil=True)
-def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter):
+def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof):
     """Every step of every lane (stages 1-4 of the module docstring). Returns the number of steps
-    done (all of them unless every lane failed)."""
+    done (all of them unless every lane failed). ``prof`` (len(STAGES),) int64 collects the
+    cycles spent in each stage."""
     n_t = geo.x.shape[0]
     G = st.y.shape[0]
     B = G * st.y.shape[2]
@@ -806,18 +841,29 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter):
         update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0)
     pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
+        t0 = cycles()
         for g in range(G):
             backward(w, cat.U, cat.dinv, st.y, g)
-        contact_columns(w, w_one, cat, geo, step, cor)
+        t1 = cycles()
+        contact_columns(w, w_one, cat, geo, step, cor, rec.end)
+        t2 = cycles()
         nsl = active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter)
+        t3 = cycles()
+        prof[0] += t1 - t0
+        prof[1] += t2 - t1
+        prof[2] += t3 - t2
         alive = 0
         for b in range(B):
-            if rec.fail[b] < 0:
+            if rec.fail[b] < 0 and step + 1 < rec.end[b]:
                 alive += 1
         if alive == 0:
-            return step
+            return step + 1
         if step < n_t - 1:
             for g in range(G):
                 update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl)
+            t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
+            t5 = cycles()
+            prof[3] += t4 - t3
+            prof[4] += t5 - t4
     return n_t

@@ -269,4 +269,18 @@ def absmax(typingctx, v):
     return types.float64(v), codegen
 
 
-__all__ = ["LaneWidth", "LanesType", "absmax", "load", "splat", "store", "zeros"]
+@intrinsic
+def cycles(typingctx):
+    """The processor's cycle counter (``llvm.readcyclecounter``: the time-stamp counter on x86; 0
+    where the target has none). For the stage breakdown of the time loop, a few tens of cycles
+    a call."""
+
+    def codegen(context, builder, sig, args):
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.IntType(64), []),
+                                            "llvm.readcyclecounter")
+        return builder.call(fn, [])
+
+    return types.int64(), codegen
+
+
+__all__ = ["LaneWidth", "LanesType", "absmax", "cycles", "load", "splat", "store", "zeros"]

@@ -197,8 +197,10 @@ def execute(spec: RunSpec) -> dict[str, Any]:
 def plan_batches(specs: list[RunSpec], n_jobs: int, batch: int | None) -> list[list[RunSpec]]:
     """Split specs into the batches the workers run.
 
-    Specs whose design points can share a batch (same mesh, speeds, time step, integrator,
-    train) are grouped. With ``batch`` given, each group is cut into batches of that many runs.
+    Specs whose design points can share a batch (same mesh, time step, integrator, train; the
+    speeds may differ) are grouped, in order of their speeds within a group (a batch runs until
+    its slowest lane is done, so close speeds go together). With ``batch`` given, each group is
+    cut into batches of that many runs.
     By default a group gets enough batches to keep every worker busy, each of at most 8 runs (one
     lane group of the solver: wider batches gain no more throughput on this machine), with equal
     sizes, and for a lone group a number of batches that fills whole rounds of the workers.
@@ -209,6 +211,7 @@ def plan_batches(specs: list[RunSpec], n_jobs: int, batch: int | None) -> list[l
     total = len(specs)
     out: list[list[RunSpec]] = []
     for members in groups.values():
+        members.sort(key=lambda s: tuple(s.speeds_km_h))
         n = len(members)
         if batch is not None:
             out += [members[i:i + batch] for i in range(0, n, batch)]

@@ -132,6 +132,43 @@ def test_batch_agrees_with_reference(tiny_path):
 
 def test_incompatible_lanes_are_refused(tiny_path):
     a = _systems(tiny_path, "loss_and_slack", [{}])[0]
-    cfg = load_config(tiny_path, {**HARD, "run.speeds_km_h": [300.0]})
+    cfg = load_config(tiny_path, {**HARD, "run.time_step_s": 0.0005})
     with pytest.raises(ValueError, match="another batch"):
-        simulate_batch([a, build_system(cfg, 300.0)])
+        simulate_batch([a, build_system(cfg, 400.0)])
+
+
+MIXED_SPEEDS_KM_H = [400.0, 250.0, 330.0, 300.0, 380.0]
+
+
+def _at_speeds(tiny_path, case, speeds, variants=None):
+    out = []
+    for k, v in enumerate(speeds):
+        cfg = load_config(tiny_path, {**CASES[case], **((variants or [{}])[k % len(variants or [{}])]),
+                                      "run.speeds_km_h": [v]})
+        out.append(build_system(cfg, v))
+    return out
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_lanes_at_different_speeds_equal_single_runs(tiny_path, case):
+    """Lanes at different speeds in one batch (one factorisation, their own head positions and
+    numbers of steps on the shared time grid): each equals its single run, and ends where its
+    own run ends."""
+    systems = _at_speeds(tiny_path, case, MIXED_SPEEDS_KM_H)
+    lanes = simulate_batch(systems)
+    for sys_, lane in zip(systems, lanes, strict=True):
+        single = simulate_fast(sys_)
+        assert len(lane.t_s) == len(single.t_s)
+        assert np.array_equal(lane.position_m, single.position_m)
+        _assert_lane_equals_single(lane, single)
+    steps = [len(lane.t_s) for lane in lanes]
+    assert steps[1] > steps[3] > steps[2] > steps[4] > steps[0]     # slower runs take more steps
+
+
+def test_lanes_at_different_speeds_with_their_own_catenaries(tiny_path):
+    """Per-lane factors and per-lane positions together (9 lanes: two groups of 8)."""
+    speeds = MIXED_SPEEDS_KM_H + [260.0, 310.0, 360.0, 390.0]
+    systems = _at_speeds(tiny_path, "loss_and_slack", speeds, CATENARY_VARIANTS)
+    lanes = simulate_batch(systems)
+    for sys_, lane in zip(systems, lanes, strict=True):
+        _assert_lane_equals_single(lane, simulate_fast(sys_))
