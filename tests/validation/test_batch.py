@@ -167,7 +167,7 @@ def test_lanes_at_different_speeds_equal_single_runs(tiny_path, case):
 
 def test_lanes_at_different_speeds_with_their_own_catenaries(tiny_path):
     """Per-lane factors and per-lane positions together (9 lanes: two groups of 8)."""
-    speeds = MIXED_SPEEDS_KM_H + [260.0, 310.0, 360.0, 390.0]
+    speeds = [*MIXED_SPEEDS_KM_H, 260.0, 310.0, 360.0, 390.0]
     systems = _at_speeds(tiny_path, "loss_and_slack", speeds, CATENARY_VARIANTS)
     lanes = simulate_batch(systems)
     for sys_, lane in zip(systems, lanes, strict=True):
