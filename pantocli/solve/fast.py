@@ -314,7 +314,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     cor = kn.Work(zc=zc, zlo=np.zeros(nct, dtype=np.int64), zhi=np.zeros(nct, dtype=np.int64),
                   gidx=np.zeros((nct, 4, B), dtype=np.int64), gval=np.zeros((nct, 4, B)), slack=slack,
                   contact=contact, cs=np.zeros((nd, B)), csl=np.zeros((nd, B)), sl=np.zeros(nd, dtype=np.int64),
-                  cpc=np.zeros((nct, B)), hpc=np.zeros((n_pan, B)))
+                  cpc=np.zeros((nct, B)), hpc=np.zeros((n_pan, B)),
+                  zlb=np.zeros((nct, B), dtype=np.int64), zhb=np.zeros((nct, B), dtype=np.int64))
     fail = -np.ones(B, dtype=np.int64)
     fail[list(start_errors)] = 0
     rec = kn.Records(force=force, pen=pen, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64), fail=fail,

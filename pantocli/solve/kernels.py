@@ -102,8 +102,10 @@ State = namedtuple("State", "y p q s acc res pp pq ps pacc pres u0p")
 # at the same positions on one factor; per lane otherwise); gidx, gval (n_c, 4, B) contact geometry;
 # slack (nd, B), contact (n_c, B) active sets; cs (nd, B) dropper coefficients; csl (nd, B)
 # and sl (nd,) the same for the droppers slack in some lane; cpc (n_c, B) contact coefficients;
-# hpc (n_pan, B) their sum over each head's contacts
-Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc")
+# hpc (n_pan, B) their sum over each head's contacts; zlb, zhb (n_c, B) each lane's rows of a
+# per-lane column on a shared factor (lanes at their own positions: their corrections are applied
+# lane by lane over those rows, :func:`apply_lane_contacts`, and the fused pass skips them)
+Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc zlb zhb")
 # force, pen (n_t, n_c, B) contact force and penetration; head (n_t, n_pan, B); sup (n_t, n_sup, B);
 # iters (B,) active-set passes; fail (B,) the step a lane failed at (-1: none); end (B,) the steps of
 # each lane's run (a faster lane leaves the line earlier: from then on it is carried, not solved)
@@ -466,14 +468,14 @@ def contact_columns(w, w_one, cat, geo, step, cor, end):
     shared = zc.ndim == 2
     G = 1 if shared else zc.shape[1]
     L = B // G
-    starts = np.empty(G, dtype=np.int64)
-    ends = np.empty(G, dtype=np.int64)
+    starts = np.empty(B, dtype=np.int64)    # rows of each lane's contact vector (-1: none)
+    ends = np.empty(B, dtype=np.int64)
     for pi in range(nct):
         w_ = geo.cw[pi]
         xw = geo.xn[geo.wn[w_]:geo.wn[w_ + 1]]
         ed = geo.elem_dofs[geo.we[w_]:geo.we[w_ + 1]]
         zp = zc[pi]
-        _clear(zp, cor.zlo[pi], cor.zhi[pi])
+        _clear(zp, cor.zlo[pi], cor.zhi[pi], cor.zlb[pi], cor.zhb[pi])
         starts[:] = -1
         ends[:] = -1
         for b in range(1 if shared else B):
@@ -483,47 +485,64 @@ def contact_columns(w, w_one, cat, geo, step, cor, end):
                     cor.gval[pi, k, b] = 0.0
                 continue
             idx, val = contact_geometry(xw, ed, geo.x[step, geo.cp[pi], b])
-            g = b // L
             for k in range(4):
                 cor.gidx[pi, k, b] = idx[k]
                 cor.gval[pi, k, b] = val[k]
                 if idx[k] >= 0:
-                    if starts[g] < 0 or idx[k] < starts[g]:
-                        starts[g] = idx[k]
-                    ends[g] = max(ends[g], idx[k])
-            _fill_contact_column(zp, idx, val, g, b % L)
+                    if starts[b] < 0 or idx[k] < starts[b]:
+                        starts[b] = idx[k]
+                    ends[b] = max(ends[b], idx[k])
+            _fill_contact_column(zp, idx, val, b // L, b % L)
         if shared:
             for b in range(1, B):
                 for k in range(4):
                     cor.gidx[pi, k, b] = cor.gidx[pi, k, 0]
                     cor.gval[pi, k, b] = cor.gval[pi, k, 0]
-        cor.zlo[pi], cor.zhi[pi] = _contact_solve(w, w_one, cat.U, cat.dinv, zp, starts, ends)
+        cor.zlo[pi], cor.zhi[pi] = _contact_solve(w, w_one, cat.U, cat.dinv, zp, starts, ends, cor.zlb[pi],
+                                                  cor.zhb[pi])
 
 
-def _contact_solve(w, w_one, U, dinv, zp, starts, ends):
-    """``zp <- A^-1 zp`` for a contact vector (nonzero in rows starts[g]..ends[g] of group g; -1:
+def _contact_solve(w, w_one, U, dinv, zp, starts, ends, zlb, zhb):
+    """``zp <- A^-1 zp`` for a contact vector (nonzero in rows starts[b]..ends[b] of lane b; -1:
     none) on its support only; returns the rows [lo, hi) outside which the result is zero. One
-    scalar solve when the column is shared (zp is 1-D), one per lane group otherwise (zp is
-    (G, n, L); the factor the lanes' own or shared)."""
+    scalar solve when the column is shared (zp is 1-D); per-lane columns (zp is (G, n, L)) on a
+    shared factor: one scalar solve per lane (lanes at different positions would otherwise sweep
+    every row between them); on the lanes' own factors: one vector solve per lane group over
+    the rows its lanes need."""
     raise NotImplementedError
 
 
 @overload(_contact_solve)
-def _contact_solve_impl(w, w_one, U, dinv, zp, starts, ends):
+def _contact_solve_impl(w, w_one, U, dinv, zp, starts, ends, zlb, zhb):
     if zp.ndim == 1:
-        def impl(w, w_one, U, dinv, zp, starts, ends):
+        def impl(w, w_one, U, dinv, zp, starts, ends, zlb, zhb):
             if starts[0] < 0:
                 return 0, 0
-            return solve_local(w_one, U, dinv, zp.reshape((1, zp.shape[0], 1)), 0, starts[0], ends[0])
+            return solve_local(w_one, U, dinv, zp.reshape((1, zp.shape[0], 1)), 0, 0, starts[0], ends[0])
+        return impl
+    if zp.ndim == 3 and U.ndim == 2:
+        def impl(w, w_one, U, dinv, zp, starts, ends, zlb, zhb):
+            G, L = zp.shape[0], zp.shape[2]
+            for b in range(G * L):
+                zlb[b], zhb[b] = 0, 0
+                if starts[b] >= 0:
+                    zlb[b], zhb[b] = solve_local(w_one, U, dinv, zp, b // L, b % L, starts[b], ends[b])
+            return 0, 0      # the fused pass leaves these columns to apply_lane_contacts
         return impl
     if zp.ndim == 3:
-        def impl(w, w_one, U, dinv, zp, starts, ends):
+        def impl(w, w_one, U, dinv, zp, starts, ends, zlb, zhb):
+            G, L = zp.shape[0], zp.shape[2]
             lo, hi = zp.shape[1], 0
-            for g in range(zp.shape[0]):
-                if starts[g] < 0:
+            for g in range(G):
+                s0, e0 = -1, -1
+                for b in range(g * L, (g + 1) * L):
+                    if starts[b] >= 0:
+                        s0 = starts[b] if s0 < 0 else min(s0, starts[b])
+                        e0 = max(e0, ends[b])
+                if s0 < 0:
                     continue
-                a, b = solve_local(w, U, dinv, zp, g, starts[g], ends[g])
-                lo, hi = min(lo, a), max(hi, b)
+                a, c = solve_local(w, U, dinv, zp, g, 0, s0, e0)
+                lo, hi = min(lo, a), max(hi, c)
             if hi == 0:
                 return 0, 0
             return lo, hi
@@ -540,12 +559,14 @@ TAIL = 1e-30
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def solve_local(w, U, dinv, y, g, start, end):
+def solve_local(w, U, dinv, y, g, ln, start, end):
     """``y <- A^-1 y`` for a right-hand side that is zero outside rows start..end, swept only
     while the result is above ``TAIL`` times its peak (five quiet rows end a sweep: the chain
-    carries five). Returns [lo, hi): rows outside hold zeros (the right-hand side's)."""
+    carries five). Group g, from lane ``ln`` on (``w`` lanes: one lane of a per-lane column is
+    swept alone on a shared factor). Returns [lo, hi): rows outside hold zeros (the right-hand
+    side's)."""
     n, L = y.shape[1], y.shape[2]
-    o = g * n * L
+    o = g * n * L + ln
     c5 = zeros(w)
     c4 = zeros(w)
     c3 = zeros(w)
@@ -609,22 +630,50 @@ def _fill_impl(zp, idx, val, g, ln):
     return None
 
 
-def _clear(zp, lo, hi):
-    """Zero rows [lo, hi) of a contact column (its previous support)."""
+def _clear(zp, lo, hi, zlb, zhb):
+    """Zero a contact column's previous support: rows [lo, hi), and each lane's own rows."""
     raise NotImplementedError
 
 
 @overload(_clear)
-def _clear_impl(zp, lo, hi):
+def _clear_impl(zp, lo, hi, zlb, zhb):
     if zp.ndim == 1:
-        def impl(zp, lo, hi):
+        def impl(zp, lo, hi, zlb, zhb):
             zp[lo:hi] = 0.0
         return impl
     if zp.ndim == 3:
-        def impl(zp, lo, hi):
+        def impl(zp, lo, hi, zlb, zhb):
             zp[:, lo:hi, :] = 0.0
+            L = zp.shape[2]
+            for b in range(zlb.shape[0]):
+                zp[b // L, zlb[b]:zhb[b], b % L] = 0.0
         return impl
     return None
+
+
+def apply_lane_contacts(y, zc, cpc, zlb, zhb):
+    """Contact corrections ``u1 -= cpc z_c`` of the per-lane columns on a shared factor, lane by
+    lane over each lane's own rows (before the fused pass, which skips these columns). Nothing
+    for shared columns."""
+    raise NotImplementedError
+
+
+@overload(apply_lane_contacts)
+def _apply_lane_contacts(y, zc, cpc, zlb, zhb):
+    if zc.ndim != 4:
+        return lambda y, zc, cpc, zlb, zhb: None
+
+    def impl(y, zc, cpc, zlb, zhb):
+        L = y.shape[2]
+        for pi in range(zc.shape[0]):
+            for b in range(zlb.shape[1]):
+                c = cpc[pi, b]
+                if c == 0.0:
+                    continue
+                g, ln = b // L, b % L
+                for j in range(zlb[pi, b], zhb[pi, b]):
+                    y[g, j, ln] -= c * zc[pi, g, j, ln]
+    return impl
 
 
 @njit(cache=True)
@@ -859,6 +908,7 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof):
         if alive == 0:
             return step + 1
         if step < n_t - 1:
+            apply_lane_contacts(st.y, cor.zc, cor.cpc, cor.zlb, cor.zhb)
             for g in range(G):
                 update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl)
             t4 = cycles()
