@@ -65,7 +65,9 @@ class Factor:
 
     U: NDArray[np.float64]       # (n + 5, 6): U[i, k] = L[i, i - k], zero rows past the end
     dinv: NDArray[np.float64]    # (n,) 1 / diag(D)
-    Zd: NDArray[np.float64]      # (nd, n) A^-1 d_j, cut below kernels.TAIL of each column's peak
+    Zd: NDArray[np.float64]      # (nd, W) A^-1 d_j on its support only: Zd[j, i - lo[j]] for rows
+                                 # lo[j] <= i < hi[j] (zero past hi[j] - lo[j]); cut below
+                                 # kernels.TAIL of each column's peak, which holds it to some 20 m
     lo: NDArray[np.int64]        # (nd,) first row of each column's support
     hi: NDArray[np.int64]        # (nd,) one past its last row
     DZ: NDArray[np.float64]      # (nd, nd) d_i^T z_j
@@ -93,16 +95,46 @@ def factorise(system: System, it: Integrator) -> Factor:
     for k in range(1, BW + 1):
         U[k:n, k] = Lab[k, : n - k] / diag[: n - k]
     nd = len(cat.dropper_m)
-    Drhs = np.zeros((n, nd))
-    Drhs[cat.dropper_m, np.arange(nd)] = 1.0
-    Drhs[cat.dropper_c, np.arange(nd)] = -1.0
-    Zd = np.ascontiguousarray(sla.cho_solve_banded((Lab, True), Drhs).T)
-    big = np.abs(Zd) > kn.TAIL * np.max(np.abs(Zd), axis=1, keepdims=True)
-    Zd = np.where(big, Zd, 0.0)
-    lo = np.argmax(big, axis=1).astype(np.int64)
-    hi = (n - np.argmax(big[:, ::-1], axis=1)).astype(np.int64)
-    DZ = np.ascontiguousarray(Zd[:, cat.dropper_m].T - Zd[:, cat.dropper_c].T)
+    # the dropper columns a chunk at a time, each kept on its support only: memory and the kept
+    # columns grow with the line's length, not with its square (a dense (n, nd) block was 350 MB
+    # at 104 spans)
+    lo = np.zeros(nd, dtype=np.int64)
+    hi = np.zeros(nd, dtype=np.int64)
+    DZ = np.zeros((nd, nd))
+    parts: list[NDArray[np.float64]] = []
+    for c0 in range(0, nd, _CHUNK):
+        c1 = min(nd, c0 + _CHUNK)
+        rhs = np.zeros((n, c1 - c0))
+        rhs[cat.dropper_m[c0:c1], np.arange(c1 - c0)] = 1.0
+        rhs[cat.dropper_c[c0:c1], np.arange(c1 - c0)] = -1.0
+        Z = sla.cho_solve_banded((Lab, True), rhs)
+        big = np.abs(Z) > kn.TAIL * np.max(np.abs(Z), axis=0, keepdims=True)
+        Z = np.where(big, Z, 0.0)
+        DZ[:, c0:c1] = Z[cat.dropper_m, :] - Z[cat.dropper_c, :]
+        lo[c0:c1] = np.argmax(big, axis=0)
+        hi[c0:c1] = n - np.argmax(big[::-1, :], axis=0)
+        parts += [Z[lo[j]:hi[j], j - c0].copy() for j in range(c0, c1)]
+    Zd = np.zeros((nd, max([len(z) for z in parts], default=1)))
+    for j, z in enumerate(parts):
+        Zd[j, :len(z)] = z
     return Factor(U=U, dinv=1.0 / diag**2, Zd=Zd, lo=lo, hi=hi, DZ=DZ)
+
+
+_CHUNK = 64     # dropper columns solved at a time
+
+
+def _common_window(fl: list[Factor]) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
+    """The lanes' dropper columns on one window per dropper (the union of their supports):
+    (B, nd, W) values, and the window's rows [lo, hi)."""
+    lo = np.min([f.lo for f in fl], axis=0)
+    hi = np.max([f.hi for f in fl], axis=0)
+    W = max(int(np.max(hi - lo)) if len(lo) else 1, 1)
+    out = np.zeros((len(fl), len(lo), W))
+    for b, f in enumerate(fl):
+        for j in range(len(lo)):
+            a = f.lo[j] - lo[j]
+            out[b, j, a:a + f.hi[j] - f.lo[j]] = f.Zd[j, :f.hi[j] - f.lo[j]]
+    return out, lo, hi
 
 
 def catenary_key(system: System, it: Integrator) -> str:
@@ -242,9 +274,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         fl = [factors[k] for k in keys]
         U = _lanes([f.U for f in fl], G, L)
         dinv = _lanes([f.dinv for f in fl], G, L)
-        Zd = np.ascontiguousarray(np.moveaxis(_lanes([f.Zd for f in fl], G, L), 0, 1))   # (nd, G, n, L)
-        dlo = np.min([f.lo for f in fl], axis=0)
-        dhi = np.max([f.hi for f in fl], axis=0)
+        zw, dlo, dhi = _common_window(fl)
+        Zd = np.ascontiguousarray(np.moveaxis(_lanes(list(zw), G, L), 0, 1))   # (nd, G, W, L)
         Mv = _lanes([_ell_values(s.cat.M, cols) for s in lanes], G, L)
         Cv = _lanes([_ell_values(s.cat.C, cols) for s in lanes], G, L)
         fcat = _lanes([s.cat.f for s in lanes], G, L)

@@ -82,7 +82,8 @@ _FM = {"contract"}      # fused multiply-add only; no reassociation
 # grouped arrays the stages take (numba compiles one version per combination of shapes):
 # catenary: U (n+5, 6) / (G, n+5, 6, L) unit factor by rows; dinv (n,) / (G, n, L); cols (n, K)
 #   ELL pattern of M and C; Mv, Cv (n, K) / (G, n, K, L); f (n,) / (G, n, L) constant load;
-#   Zd (nd, n) / (nd, G, n, L) dropper columns A^-1 d_j, zero outside rows [dlo, dhi); DZ (nd, nd) / (nd, nd, B); e0 (nd, B);
+#   Zd (nd, W) / (nd, G, W, L) dropper columns A^-1 d_j on their supports, rows [dlo, dhi) only
+#   (row i of column j at Zd[j, i - dlo[j]]); DZ (nd, nd) / (nd, nd, B); e0 (nd, B);
 #   kd (B,); dm, dc (nd,) messenger / contact unknown of each dropper; sup (n_sup,) contact
 #   unknown at each support (-1: anchor).
 Catenary = namedtuple("Catenary", "U dinv cols Mv Cv f Zd dlo dhi DZ e0 kd dm dc sup")
@@ -305,6 +306,14 @@ def _z_at(z, s, i, b, L):
     return None
 
 
+@njit(cache=True, inline="always")
+def zd_at(cat, j, i, b, L):
+    """Row i of dropper column j, lane b (zero outside the column's support)."""
+    if i < cat.dlo[j] or i >= cat.dhi[j]:
+        return 0.0
+    return z_at(cat.Zd, j, i - cat.dlo[j], b, L)
+
+
 def lane_of(a, j, k, b):
     """``a[j, k]`` of lane b for small per-catenary tables: shared (2-D) or per lane (3-D)."""
     raise NotImplementedError
@@ -354,7 +363,7 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl):
             for k in range(nsl):
                 s_ = cor.sl[k]
                 if cat.dlo[s_] <= j < cat.dhi[s_]:
-                    u1 = u1 + load(w, cor.csl, k * B + g * L) * at_z(w, cat.Zd, s_, g, j)
+                    u1 = u1 + load(w, cor.csl, k * B + g * L) * at_z(w, cat.Zd, s_, g, j - cat.dlo[s_])
             for k in range(npan):
                 if cor.zlo[k] <= j < cor.zhi[k]:
                     u1 = u1 - load(w, cor.cpc, k * B + g * L) * at_z(w, cor.zc, k, g, j)
@@ -755,7 +764,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
                 s = 0.0
                 for k in range(4):
                     if gidx[q, k, b] >= 0:
-                        s += gval[q, k, b] * z_at(cat.Zd, j, gidx[q, k, b], b, L)
+                        s += gval[q, k, b] * zd_at(cat, j, gidx[q, k, b], b, L)
                 GZ[q, j] = s
             for pp in range(npan):
                 s = pan.Ainv[0, 0, b] if cp[pp] == cp[q] else 0.0
@@ -851,7 +860,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
                 continue
             s = y[g, i, ln]
             for jj in range(ns):
-                s += cor.cs[S[jj], b] * z_at(cat.Zd, S[jj], i, b, L)
+                s += cor.cs[S[jj], b] * zd_at(cat, S[jj], i, b, L)
             for q in range(npan):
                 s -= cor.cpc[q, b] * z_at(cor.zc, q, i, b, L)
             rec.sup[step, si, b] = s
