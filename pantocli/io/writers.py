@@ -99,20 +99,27 @@ def write_json(path: Path | str, data: Any) -> Path:
     return atomic_write(path, lambda fh: json.dump(clean, fh, indent=2, default=_json_default, allow_nan=False))
 
 
-def columns_csv(columns: dict[str, Any]) -> str:
-    """CSV text of equal-length numeric columns (``%.9g``, as the DataFrame writer): the time
-    histories are written this way, without importing pandas (0.14 s of a `panto simulate`)."""
+_CSV_ROWS = 4096    # rows formatted at a time: a long run's time histories never sit in memory as text
+
+
+def write_columns_csv(fh: Any, columns: dict[str, Any]) -> None:
+    """Write equal-length numeric columns as CSV text (``%.9g``, as the DataFrame writer) to an
+    open text file, a block of rows at a time: the time histories are written this way, without
+    importing pandas (0.14 s of a `panto simulate`), and the formatted text and its Python floats
+    never exceed one block (formatting the whole uplift table of a 104-span run at once took
+    some 300 MB)."""
     names = list(columns)
     table = np.column_stack([np.asarray(c, dtype=float) for c in columns.values()])
     row = ",".join(["%.9g"] * len(names)) + "\n"
-    return ",".join(names) + "\n" + "".join([row % tuple(r) for r in table.tolist()])
+    fh.write(",".join(names) + "\n")
+    for a in range(0, table.shape[0], _CSV_ROWS):
+        fh.write("".join([row % tuple(r) for r in table[a:a + _CSV_ROWS].tolist()]))
 
 
 def write_csv(path: Path | str, frame: Any) -> Path:
     """Write a DataFrame, or a mapping of equal-length numeric columns, as CSV."""
     if isinstance(frame, dict):
-        text = columns_csv(frame)
-        return atomic_write(path, lambda fh: fh.write(text))
+        return atomic_write(path, lambda fh: write_columns_csv(fh, frame))
     return atomic_write(path, lambda fh: frame.to_csv(fh, index=False, float_format="%.9g"))
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pantocli.io.writers import atomic_write
+from pantocli.io.writers import _CSV_ROWS, atomic_write, write_csv
 from pantocli.post.statistics import lowpass
 
 
@@ -35,6 +35,20 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path):
     assert not target.exists() and list(tmp_path.iterdir()) == []
     atomic_write(target, lambda fh: fh.write("a,b\n"))
     assert target.read_text() == "a,b\n"
+
+
+def test_columns_csv_is_written_in_blocks_as_one_text(tmp_path):
+    """The time histories are formatted a block of rows at a time; the file is the text the whole
+    table gives at once (``%.9g``), across block boundaries, NaN and huge values included."""
+    n = 2 * _CSV_ROWS + 17
+    rng = np.random.default_rng(3)
+    cols = {"time_s": np.arange(n) * 1e-3, "x": rng.normal(size=n) * 1e6, "y": rng.normal(size=n) * 1e-9}
+    cols["y"][_CSV_ROWS] = np.nan
+    expected = "time_s,x,y\n" + "".join("%.9g,%.9g,%.9g\n" % (a, b, c) for a, b, c in
+                                           zip(cols["time_s"], cols["x"], cols["y"], strict=True))
+    text = write_csv(tmp_path / "t.csv", cols).read_text()
+    assert text == expected
+    assert text.count("\n") == n + 1
 
 
 def test_filter_equals_scipy_signal():
