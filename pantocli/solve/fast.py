@@ -187,6 +187,14 @@ def _lanes(arrays: list[NDArray[np.float64]], G: int, L: int) -> NDArray[np.floa
     return np.ascontiguousarray(np.moveaxis(st, -2, 0))  # (G, *S, L)
 
 
+def _same(lanes: list[System], name: str) -> bool:
+    """Whether every lane's catenary has the same matrix or vector ``name`` (M, C or f)."""
+    a0 = getattr(lanes[0].cat, name)
+    if sp.issparse(a0):
+        return all((getattr(s.cat, name) != a0).nnz == 0 for s in lanes[1:])
+    return all(np.array_equal(getattr(s.cat, name), a0) for s in lanes[1:])
+
+
 def _check_compatible(systems: list[System]) -> None:
     s0 = systems[0]
     r0 = s0.config.run
@@ -276,9 +284,11 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         dinv = _lanes([f.dinv for f in fl], G, L)
         zw, dlo, dhi = _common_window(fl)
         Zd = np.ascontiguousarray(np.moveaxis(_lanes(list(zw), G, L), 0, 1))   # (nd, G, W, L)
-        Mv = _lanes([_ell_values(s.cat.M, cols) for s in lanes], G, L)
-        Cv = _lanes([_ell_values(s.cat.C, cols) for s in lanes], G, L)
-        fcat = _lanes([s.cat.f for s in lanes], G, L)
+        # what the lanes' catenaries have in common is read once for all of them (a variant of
+        # the tension keeps the mass matrix; one of the dropper stiffness keeps M and C)
+        Mv = _ell_values(cat0.M, cols) if _same(lanes, "M") else _lanes([_ell_values(s.cat.M, cols) for s in lanes], G, L)
+        Cv = _ell_values(cat0.C, cols) if _same(lanes, "C") else _lanes([_ell_values(s.cat.C, cols) for s in lanes], G, L)
+        fcat = cat0.f.copy() if _same(lanes, "f") else _lanes([s.cat.f for s in lanes], G, L)
         DZ = np.ascontiguousarray(np.stack([f.DZ for f in fl], axis=-1))
     cat = kn.Catenary(
         U=U, dinv=dinv, cols=cols, Mv=Mv, Cv=Cv, f=fcat, Zd=Zd, dlo=dlo, dhi=dhi, DZ=DZ,

@@ -306,14 +306,6 @@ def _z_at(z, s, i, b, L):
     return None
 
 
-@njit(cache=True, inline="always")
-def zd_at(cat, j, i, b, L):
-    """Row i of dropper column j, lane b (zero outside the column's support)."""
-    if i < cat.dlo[j] or i >= cat.dhi[j]:
-        return 0.0
-    return z_at(cat.Zd, j, i - cat.dlo[j], b, L)
-
-
 def lane_of(a, j, k, b):
     """``a[j, k]`` of lane b for small per-catenary tables: shared (2-D) or per lane (3-D)."""
     raise NotImplementedError
@@ -763,8 +755,9 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
             for j in range(nd):
                 s = 0.0
                 for k in range(4):
-                    if gidx[q, k, b] >= 0:
-                        s += gval[q, k, b] * zd_at(cat, j, gidx[q, k, b], b, L)
+                    ii = gidx[q, k, b]
+                    if ii >= 0 and cat.dlo[j] <= ii < cat.dhi[j]:     # the column's support only
+                        s += gval[q, k, b] * z_at(cat.Zd, j, ii - cat.dlo[j], b, L)
                 GZ[q, j] = s
             for pp in range(npan):
                 s = pan.Ainv[0, 0, b] if cp[pp] == cp[q] else 0.0
@@ -860,7 +853,9 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
                 continue
             s = y[g, i, ln]
             for jj in range(ns):
-                s += cor.cs[S[jj], b] * zd_at(cat, S[jj], i, b, L)
+                sj = S[jj]
+                if cat.dlo[sj] <= i < cat.dhi[sj]:
+                    s += cor.cs[sj, b] * z_at(cat.Zd, sj, i - cat.dlo[sj], b, L)
             for q in range(npan):
                 s -= cor.cpc[q, b] * z_at(cor.zc, q, i, b, L)
             rec.sup[step, si, b] = s

@@ -44,7 +44,7 @@ def test_columns_csv_is_written_in_blocks_as_one_text(tmp_path):
     rng = np.random.default_rng(3)
     cols = {"time_s": np.arange(n) * 1e-3, "x": rng.normal(size=n) * 1e6, "y": rng.normal(size=n) * 1e-9}
     cols["y"][_CSV_ROWS] = np.nan
-    expected = "time_s,x,y\n" + "".join("%.9g,%.9g,%.9g\n" % (a, b, c) for a, b, c in
+    expected = "time_s,x,y\n" + "".join(f"{a:.9g},{b:.9g},{c:.9g}\n" for a, b, c in
                                            zip(cols["time_s"], cols["x"], cols["y"], strict=True))
     text = write_csv(tmp_path / "t.csv", cols).read_text()
     assert text == expected

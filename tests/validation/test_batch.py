@@ -89,6 +89,18 @@ def test_catenary_lanes_carry_their_own_factors(tiny_path, case):
     assert np.max(np.abs(lanes[1].contact_force_N - lanes[0].contact_force_N)) > 1.0
 
 
+@pytest.mark.parametrize("variants", [CATENARY_VARIANTS[:2],                      # tensions: M shared, C and f per lane
+                                      [{}, {"catenary.dropper_stiffness_N_m": 50_000.0}]])   # M, C, f shared
+def test_catenary_lanes_share_what_they_have_in_common(tiny_path, variants):
+    """Lanes with their own factors read a matrix or load that all their catenaries have in
+    common once (shared, not per lane); each lane still equals its single run."""
+    systems = _systems(tiny_path, "loss_and_slack", variants * 3)
+    lanes = simulate_batch(systems)
+    for sys_, lane in zip(systems, lanes, strict=True):
+        _assert_lane_equals_single(lane, simulate_fast(sys_))
+    assert np.max(np.abs(lanes[1].contact_force_N - lanes[0].contact_force_N)) > 0.1
+
+
 def test_lanes_with_different_active_set_passes(tiny_path):
     """Lanes that need different numbers of active-set passes leave each other alone."""
     systems = _systems(tiny_path, "loss_and_slack", [{}, {"pantograph.static_force_N": 90.0},
