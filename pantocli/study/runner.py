@@ -114,7 +114,7 @@ def _watch_parent(parent_pid: int) -> None:
 def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid: int | None = None) \
         -> list[dict[str, Any]]:
     """Run specs; never raises (a failure is a row). Their (config, speed) points that share a
-    mesh, speed and time step go through the fast solver as the lanes of one batch (at most
+    mesh and time step (at any speeds) go through the fast solver as the lanes of one batch (at most
     ``max_batch`` lanes; 1: one run at a time); a failed lane fails its row only."""
     from pantocli.simulation import simulate_points
 
