@@ -172,30 +172,13 @@ def run_study(path: str | Path, steps: Iterable[str] | None = None, jobs: int | 
     dict[str, StepResult]
         The outcomes by step name, in the order they ran.
     """
-    from pantocli.io.folders import check_target, is_ours, locked, write_marker
-    from pantocli.study.load import load_study
-    from pantocli.study.preflight import preflight
     from pantocli.study.registry import run_step
-    from pantocli.study.runner import Runner
-    from pantocli.study.steps import StudyContext
 
-    study = load_study(path, smoke=smoke)
-    cfg = study.config
-    names = [s.folder for s in cfg.steps]
     wanted = list(steps) if steps is not None else None
-    if wanted is not None:
-        unknown = [w for w in wanted if w not in names]
-        if unknown:
-            raise ConfigError(f"steps: unknown step {unknown[0]!r} (steps: {', '.join(names)})")
-    target = Path(out) if out else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
-    check_target(target, "out")
-    preflight(study, backend="loky", scheduler=None, only=wanted)
-    ctx = StudyContext(study=study, out=target, runner=Runner(jobs=jobs or cfg.jobs, quiet=True), resume=resume)
+    ctx = _open_study(path, out, jobs, resume, only=wanted, smoke=smoke, steps_field="steps")
     results: dict[str, StepResult] = {}
-    with locked(target, "study output folder"):
-        if not is_ours(target):
-            write_marker(target, {"kind": "study", "study_file": str(study.path.resolve())})
-        for step in cfg.steps:
+    with _held_folder(ctx):
+        for step in ctx.study.config.steps:
             if wanted is not None and step.folder not in wanted:
                 continue
             outcome = run_step(ctx, step)
@@ -203,7 +186,53 @@ def run_study(path: str | Path, steps: Iterable[str] | None = None, jobs: int | 
             tables = {p.stem: pd.read_csv(p) for p in sorted(folder.glob("*.csv"))}
             results[step.folder] = StepResult(name=step.folder, type=step.type, folder=folder, outcome=outcome,
                                               tables=tables)
+    target = ctx.out
     if ctx.failures and not allow_failures:
         raise StudyError(f"{target}: {ctx.failures} run(s) failed (see status and message in each step's runs.csv); "
                          "pass allow_failures=True to keep the outcomes")
     return results
+
+
+def _open_study(name: str | Path, out: str | Path | None = None, jobs: int | None = None, resume: bool = False,
+                backend: str = "loky", scheduler: str | None = None, batch: int | None = None,
+                only: list[str] | None = None, smoke: bool = False, quiet: bool = True, log=None,
+                out_field: str = "out", steps_field: str = "--steps"):
+    """Load and check a whole study (nothing written yet) and its run context: the one way both
+    :func:`run_study` and ``panto study`` / ``panto <step>`` open a study. ``only``: the step
+    names to run (checked against the study's); ``out_field``/``steps_field``: how an error
+    names the output folder and the step list (the command line's option or the API's
+    argument)."""
+    from pantocli.io.folders import check_target
+    from pantocli.study.load import load_study
+    from pantocli.study.preflight import preflight
+    from pantocli.study.runner import Runner
+    from pantocli.study.steps import StudyContext
+
+    study = load_study(name, smoke=smoke)
+    cfg = study.config
+    if only is not None:
+        names = [s.folder for s in cfg.steps]
+        unknown = [w for w in only if w not in names]
+        if unknown:
+            raise ConfigError(f"{steps_field}: unknown step {unknown[0]!r} (steps: {', '.join(names)})")
+    target = Path(out) if out else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
+    check_target(target, out_field if out else f"{study.path}: out")
+    preflight(study, backend=backend, scheduler=scheduler, only=only)
+    runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch, log=log)
+    return StudyContext(study=study, out=target, runner=runner, resume=resume, log=log or (lambda _s: None))
+
+
+def _held_folder(ctx):
+    """Hold the study's output folder for this run (one writer at a time) and mark it as ours."""
+    import contextlib
+
+    from pantocli.io.folders import is_ours, locked, write_marker
+
+    @contextlib.contextmanager
+    def hold():
+        with locked(ctx.out, "study output folder"):
+            if not is_ours(ctx.out):
+                write_marker(ctx.out, {"kind": "study", "study_file": str(ctx.study.path.resolve())})
+            yield
+
+    return hold()

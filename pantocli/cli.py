@@ -336,46 +336,30 @@ def _study_options(fn):
 
 
 def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch=None, only=None, smoke=False):
-    """Load and check a whole study (nothing written yet), and its run context."""
-    from pantocli.io.folders import check_target
-    from pantocli.study.load import load_study
-    from pantocli.study.preflight import preflight
-    from pantocli.study.runner import Runner
-    from pantocli.study.steps import StudyContext
+    """Load and check a whole study (nothing written yet), and its run context (as the API opens
+    one, :func:`pantocli.api._open_study`), with the command line's warnings and log."""
+    from pantocli.api import _open_study
 
-    study = load_study(study_name, smoke=smoke)
-    cfg = study.config
-    out = Path(out_dir) if out_dir else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
-    check_target(out, "--out" if out_dir else f"{study.path}: out")
-    preflight(study, backend=backend, scheduler=scheduler, only=only)
+    log = None if quiet else (lambda s: click.echo(s, err=True))
+    ctx = _open_study(study_name, out_dir, jobs, resume, backend=backend, scheduler=scheduler, batch=batch,
+                      only=only, smoke=smoke, quiet=quiet, log=log, out_field="--out")
     if not quiet:
-        c = study.base.catenary.contact_wire.wave_speed_m_s
+        cfg = ctx.study.config
+        c = ctx.study.base.catenary.contact_wire.wave_speed_m_s
         speeds = sorted({v for r in cfg.responses for v in r.speeds}
                         | {v for st in cfg.steps if st.type == "sweep" for v in st.speeds_km_h})
         fast = [v for v in speeds if v / 3.6 >= 0.7 * c]
         if fast:
             click.echo(f"warning: {', '.join(f'{v:g}' for v in fast)} km/h: at or above 70 % of the contact wire's wave "
                        f"speed ({c * 3.6:.0f} km/h); EN 50119 asks for at most 70 % ({0.7 * c * 3.6:.0f} km/h)", err=True)
-    runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch,
-                    log=None if quiet else (lambda s: click.echo(s, err=True)))
-    log = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
-    return StudyContext(study=study, out=out, runner=runner, resume=resume, log=log)
+    return ctx
 
 
 def _study_folder(ctx):
-    """Hold the study's output folder for this run (one writer at a time) and mark it as ours."""
-    import contextlib
+    """Hold the study's output folder for this run and mark it as ours (the API's way)."""
+    from pantocli.api import _held_folder
 
-    from pantocli.io.folders import is_ours, locked, write_marker
-
-    @contextlib.contextmanager
-    def hold():
-        with locked(ctx.out, "study output folder"):
-            if not is_ours(ctx.out):
-                write_marker(ctx.out, {"kind": "study", "study_file": str(ctx.study.path.resolve())})
-            yield
-
-    return hold()
+    return _held_folder(ctx)
 
 
 def _report(ctx, step, result) -> None:
@@ -516,16 +500,9 @@ def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow
     import time
 
     from pantocli.errors import ConfigError
-    from pantocli.study.load import load_study
     from pantocli.study.registry import run_step
 
-    all_steps = load_study(name).config.steps
-    wanted = None
-    if only:
-        wanted = [s.strip() for s in only.split(",")]
-        unknown = [w for w in wanted if w not in {s.folder for s in all_steps}]
-        if unknown:
-            raise ConfigError(f"--steps: unknown step {unknown[0]!r} (steps: {', '.join(s.folder for s in all_steps)})")
+    wanted = [s.strip() for s in only.split(",")] if only else None
     ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=wanted, smoke=smoke)
     steps = [s for s in ctx.study.config.steps if wanted is None or s.folder in wanted]
     if checks and not any(s.type == "sweep" for s in steps):
