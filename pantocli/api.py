@@ -186,9 +186,8 @@ def run_study(path: str | Path, steps: Iterable[str] | None = None, jobs: int | 
             tables = {p.stem: pd.read_csv(p) for p in sorted(folder.glob("*.csv"))}
             results[step.folder] = StepResult(name=step.folder, type=step.type, folder=folder, outcome=outcome,
                                               tables=tables)
-    target = ctx.out
     if ctx.failures and not allow_failures:
-        raise StudyError(f"{target}: {ctx.failures} run(s) failed (see status and message in each step's runs.csv); "
+        raise StudyError(f"{ctx.out}: {ctx.failures} run(s) failed (see status and message in each step's runs.csv); "
                          "pass allow_failures=True to keep the outcomes")
     return results
 

@@ -149,11 +149,10 @@ def catenary_build_key(config: SimulationConfig) -> str:
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
 
-def batch_key(config: SimulationConfig, speed_km_h: float) -> tuple:
+def batch_key(config: SimulationConfig) -> tuple:
     """Design points with equal keys share a mesh, time step, integrator, train and run
     positions, and can go through the solver as lanes of one batch. The speed is not in it: lanes
-    at different speeds run their own head positions on the shared time grid (``speed_km_h`` is
-    kept in the signature for the callers that key a point)."""
+    at different speeds run their own head positions on the shared time grid."""
     cat, run = config.catenary, config.run
     if isinstance(cat, LineConfig):
         mesh = tuple((s.start_m, tuple(s.catenary.key_points_m())) for s in cat.sections)
@@ -224,7 +223,7 @@ def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = 
 
     groups: dict[tuple, list[int]] = {}
     for i in systems:
-        groups.setdefault(batch_key(*points[i]), []).append(i)
+        groups.setdefault(batch_key(points[i][0]), []).append(i)
     for members in groups.values():
         # slowest first: lanes of one batch at close speeds need close numbers of steps (the
         # batch runs until its slowest lane is done)

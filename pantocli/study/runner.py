@@ -234,7 +234,7 @@ def _spec_key(spec: RunSpec) -> Any:
         cfg = _validated(spec)
     except Exception:
         return ("invalid", spec.run_id)
-    return (spec.solver, tuple(batch_key(cfg, v) for v in spec.speeds_km_h))
+    return (spec.solver, batch_key(cfg))
 
 
 def check_scheduler(address: str | None, timeout_s: float = 3.0) -> None:
