@@ -21,10 +21,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from pantocli.steps.context import StudyContext  # noqa: E402
+from pantocli.steps.registry import run_step  # noqa: E402
 from pantocli.study.load import load_study  # noqa: E402
-from pantocli.study.registry import run_step  # noqa: E402
 from pantocli.study.runner import Runner  # noqa: E402
-from pantocli.study.steps import StudyContext  # noqa: E402
 
 
 def timed(jobs: int, batch: int | None, study_file: str = "ccd.yaml", step_type: str = "ccd") \

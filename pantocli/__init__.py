@@ -13,7 +13,8 @@ and model imports when it does not use them.
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+from pantocli.version import __version__
+
 __all__ = ["Simulation", "StepResult", "__version__", "load_config", "run_study", "simulate"]
 
 _API = {"Simulation", "StepResult", "load_config", "run_study", "simulate"}

@@ -172,7 +172,7 @@ def run_study(path: str | Path, steps: Iterable[str] | None = None, jobs: int | 
     dict[str, StepResult]
         The outcomes by step name, in the order they ran.
     """
-    from pantocli.study.registry import run_step
+    from pantocli.steps.registry import run_step
 
     wanted = list(steps) if steps is not None else None
     ctx = _open_study(path, out, jobs, resume, only=wanted, smoke=smoke, steps_field="steps")
@@ -202,10 +202,11 @@ def _open_study(name: str | Path, out: str | Path | None = None, jobs: int | Non
     names the output folder and the step list (the command line's option or the API's
     argument)."""
     from pantocli.io.folders import check_target
+    from pantocli.steps.context import StudyContext
+    from pantocli.steps.registry import step_type
     from pantocli.study.load import load_study
     from pantocli.study.preflight import preflight
     from pantocli.study.runner import Runner
-    from pantocli.study.steps import StudyContext
 
     study = load_study(name, smoke=smoke)
     cfg = study.config
@@ -218,7 +219,8 @@ def _open_study(name: str | Path, out: str | Path | None = None, jobs: int | Non
     check_target(target, out_field if out else f"{study.path}: out")
     preflight(study, backend=backend, scheduler=scheduler, only=only)
     runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch, log=log)
-    return StudyContext(study=study, out=target, runner=runner, resume=resume, log=log or (lambda _s: None))
+    return StudyContext(study=study, out=target, runner=runner, resume=resume, log=log or (lambda _s: None),
+                        types=step_type)
 
 
 def _held_folder(ctx):

@@ -364,7 +364,7 @@ def _study_folder(ctx):
 
 def _report(ctx, step, result) -> None:
     """Print what a step produced: its type's summary (the steps themselves never print)."""
-    from pantocli.study.registry import step_type
+    from pantocli.steps.registry import step_type
 
     click.echo(f"\n== {step.type}: {step.folder} -> {ctx.folder(step)}/")
     for line in (step_type(step.type).summary or (lambda _r: []))(result):
@@ -380,9 +380,8 @@ def _finish(ctx, allow_failures: bool) -> None:
 
 def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler,
                  batch=None, smoke=False, **step_kw):
-    from pantocli.study import schema
+    from pantocli.steps.registry import run_step, step_type
     from pantocli.study.load import load_study
-    from pantocli.study.registry import run_step
 
     steps = [s for s in load_study(study_name).config.steps if s.type == kind]
     ctx = _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch,
@@ -390,8 +389,7 @@ def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_fail
     if steps:
         step = steps[0]
     else:
-        model = {"plackett-burman": schema.PlackettBurmanStep, "ccd": schema.CCDStep}[kind]
-        step = model(type=kind)
+        step = step_type(kind).schema(type=kind)     # the type's defaults: every factor and response
     with _study_folder(ctx):
         res = run_step(ctx, step)
     if not quiet:
@@ -431,7 +429,7 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
     from pantocli.config.tables import read_csv, read_json_file
     from pantocli.errors import ConfigError
     from pantocli.io.folders import check_target
-    from pantocli.study.steps import fit_runs
+    from pantocli.steps.fit_rsm import fit_runs, write
 
     path = Path(runs_csv)
     info_path = path.parent / "design.json"
@@ -454,6 +452,7 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
     if out_dir:
         check_target(out, "--out")
     res = fit_runs(runs, info, list(responses), out, str(path))
+    write(res, out)
     if not quiet:
         click.echo(f"wrote rsm.json, coefficients.csv, anova.csv to {out}/")
         for name, s in res.surfaces.items():
@@ -470,8 +469,8 @@ def fit_rsm_cmd(runs_csv, responses, out_dir, quiet):
 def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failures, smoke, batch, backend, scheduler):
     """Differential evolution on the study's surface, or on the simulator (step `objective: simulator`)."""
     from pantocli.errors import ConfigError
+    from pantocli.steps.registry import run_step
     from pantocli.study.load import load_study
-    from pantocli.study.steps import optimise_step
 
     steps = [s for s in load_study(study).config.steps if s.type == "optimise-de"]
     if not steps:
@@ -480,7 +479,7 @@ def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failure
         raise ConfigError(f"--rsm {rsm_path}: no such file")
     ctx = _context(study, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=[steps[0].folder], smoke=smoke)
     with _study_folder(ctx):
-        res = optimise_step(ctx, steps[0], Path(rsm_path) if rsm_path else None)
+        res = run_step(ctx, steps[0], surface_path=Path(rsm_path) if rsm_path else None)
     if not quiet:
         _report(ctx, steps[0], res)
     _finish(ctx, allow_failures)
@@ -500,7 +499,7 @@ def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow
     import time
 
     from pantocli.errors import ConfigError
-    from pantocli.study.registry import run_step
+    from pantocli.steps.registry import run_step
 
     wanted = [s.strip() for s in only.split(",")] if only else None
     ctx = _context(name, out_dir, jobs, resume, quiet, backend, scheduler, batch, only=wanted, smoke=smoke)
@@ -518,8 +517,8 @@ def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow
                 _report(ctx, step, res)
         if not no_report:
             from pantocli.io.report import write_report
-            from pantocli.plot.folder import plot_study
-            from pantocli.plot.report import build_report
+            from pantocli.steps.folders import plot_study
+            from pantocli.steps.report import build_report
 
             if not quiet:
                 click.echo("drawing the plots and the report...", err=True)
@@ -551,7 +550,7 @@ def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow
 @_handle_errors
 def plot_cmd(result_dir):
     """Redraw the plots of an existing output folder (simulation, study step, study or receptance)."""
-    from pantocli.plot.folder import plot_folder
+    from pantocli.steps.folders import plot_folder
 
     files = plot_folder(Path(result_dir))
     click.echo(f"wrote {len(files)} figure file(s) under {result_dir}/")
@@ -563,7 +562,7 @@ def plot_cmd(result_dir):
 def report_cmd(study_output_dir):
     """Write report.html (self-contained) and report.md for a study's output folder."""
     from pantocli.io.report import write_report
-    from pantocli.plot.report import build_report
+    from pantocli.steps.report import build_report
 
     files = write_report(Path(study_output_dir), build_report(Path(study_output_dir)))
     click.echo(f"wrote {files[-2]} and {files[-1]}")
@@ -629,9 +628,11 @@ def compare_cmd(config, measured, speed, sampling, offset, sets, tolerances, che
     """Compare a measured contact-force record (MEASURED.csv) with the model of CONFIG at the
     record's speed: the same filter, window and statistics, offset found by cross-correlation."""
     from pantocli.errors import ConfigError
+    from pantocli.io.figures import save_figure
     from pantocli.io.folders import check_target, result_folder
     from pantocli.io.records import read_record
     from pantocli.io.results import write_comparison
+    from pantocli.plot.figures import comparison_figure
     from pantocli.post.compare import compare
 
     path = _resolve_config(config)
@@ -654,6 +655,7 @@ def compare_cmd(config, measured, speed, sampling, offset, sets, tolerances, che
     with result_folder(out, {"kind": "comparison", "config_file": str(path.resolve()), "record": str(measured)},
                        "--out" if out_dir else "result folder") as stage:
         write_comparison(cmp, stage)
+        save_figure(comparison_figure(cmp), stage / "comparison")
     if not quiet:
         click.echo(f"{measured} against {cfg.name} at {rec.speed_km_h:g} km/h: offset {cmp.offset_m:+.2f} m "
                    f"({cmp.offset_source}" + (f", correlation {cmp.correlation:.3f})" if cmp.correlation is not None

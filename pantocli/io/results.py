@@ -104,12 +104,10 @@ def write_simulation(outcome: SimulationOutcome, out_dir: Path | str, config_pat
 
 
 def write_comparison(cmp, out_dir: Path) -> list[Path]:
-    """comparison.csv, comparison.json, psd.csv, aligned.csv and the comparison plot of a record."""
+    """comparison.csv, comparison.json, psd.csv and aligned.csv of a record (its plot:
+    :func:`pantocli.plot.figures.comparison_figure`, drawn by the caller)."""
     import numpy as np
     import pandas as pd
-
-    from pantocli.io.figures import save_figure
-    from pantocli.plot.figures import comparison_figure
 
     out_dir = Path(out_dir)
     files = [write_csv(out_dir / "comparison.csv", pd.DataFrame(cmp.rows))]
@@ -130,7 +128,6 @@ def write_comparison(cmp, out_dir: Path) -> list[Path]:
         "position_m": pos, "measured_N": rec.force_N, "measured_filtered_N": cmp.record_filtered,
         "measured_valid": rec.valid.astype(float),
         "simulated_filtered_N": np.interp(pos, cmp.model_position_m, cmp.model_filtered_N)}))
-    files += save_figure(comparison_figure(cmp), out_dir / "comparison")
     return files
 
 

@@ -15,7 +15,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from pantocli import __version__
+from pantocli.version import __version__
 
 PACKAGES = ("numpy", "scipy", "numba", "pandas", "pydantic", "click", "pyyaml", "joblib")
 

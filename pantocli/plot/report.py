@@ -1,8 +1,9 @@
 """The study report: one self-contained HTML page (figures embedded) and a Markdown version.
 
-Built from a study's output folder alone (manifest.json, design, runs, effects, rsm, optimum,
-sweep); returns the texts and the figures' PNG bytes, which :func:`pantocli.io.report.write_report`
-writes. The HTML page marks on ``<body>`` how many of its images decoded (``data-images-loaded``
+:class:`Report` collects a report's blocks (headings, tables, figures) as HTML and Markdown;
+:func:`pantocli.steps.report.build_report` fills one from a study's output folder (each step's
+section from its type) and :func:`pantocli.io.report.write_report` writes it.
+The HTML page marks on ``<body>`` how many of its images decoded (``data-images-loaded``
 of ``data-images-total``), which the browser test reads.
 """
 
@@ -10,19 +11,15 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from pantocli.config.schema import RunSettings
-from pantocli.errors import ConfigError
 from pantocli.io.figures import figure_bytes
-from pantocli.plot import figures
 
 CSS = """body{font-family:system-ui,Segoe UI,Helvetica,Arial,sans-serif;max-width:1150px;margin:2em auto;
 color:#222;line-height:1.4}table{border-collapse:collapse;margin:.6em 0;font-size:13px}
@@ -119,39 +116,7 @@ def _fresh(png: Path) -> bool:
     return png.stat().st_mtime >= max(data, default=0.0)
 
 
-def _plotted_optimum(folder: Path, model: dict[str, Any]) -> dict[str, float] | None:
-    """The optimum `panto plot` marks on this surface's figures (see plot.folder)."""
-    from pantocli.plot.folder import _optimum_near
-
-    opt = _optimum_near(folder)
-    return opt if opt and set(opt) == set(model["factors"]) else None
-
-
-def _registered(kind: str):
-    from pantocli.study.registry import all_types
-
-    entry = all_types().get(kind)
-    return entry if entry is not None and entry.marker else None
-
-
-def _screening_ranks(folder: Path, study: dict[str, Any]) -> dict[str, dict[str, int]]:
-    """Plackett-Burman ranks per response of the study's screening step(s), to set beside other rankings."""
-    out: dict[str, dict[str, int]] = {}
-    for s in study.get("steps", []):
-        f = folder / (s.get("name") or s["type"]) / "effects.csv"
-        if s["type"] == "plackett-burman" and f.is_file():
-            eff = pd.read_csv(f)
-            eff = eff[eff["factor"] != "intercept"]
-            for resp, t in eff.groupby("response"):
-                out.setdefault(resp, {}).update(dict(zip(t["factor"], t["rank"].astype(int), strict=True)))
-    return out
-
-
-def _read_json(p: Path) -> Any:
-    return json.loads(p.read_text())
-
-
-def _model_data(r: Report, cfg: dict[str, Any]) -> None:
+def model_data(r: Report, cfg: dict[str, Any]) -> None:
     cat, pan, run = cfg["catenary"], cfg["pantograph"], cfg["run"]
     line = cat["name"]
     if "sections" in cat:      # a line of tension sections: the rows below are the first section's
@@ -179,100 +144,3 @@ def _model_data(r: Report, cfg: dict[str, Any]) -> None:
         ("filter", f"Butterworth order {run['filter_order']} forward-backward, {run['filter_cutoff_Hz']:g} Hz"),
     ]
     r.table(pd.DataFrame(rows, columns=["item", "value"]))
-
-
-def _runs_table(runs: pd.DataFrame, design: dict[str, Any]) -> pd.DataFrame:
-    names = [f["name"] for f in design["factors"]]
-    resp = [x["name"] for x in design["responses"]]
-    cols = ["run_id", "status", *[n for n in names if n in runs], *[x for x in resp if x in runs]]
-    return runs[cols]
-
-
-def build_report(folder: Path) -> Report:
-    folder = Path(folder)
-    manifests = sorted(folder.glob("*/manifest.json"))
-    if not manifests:
-        raise ConfigError(f"{folder}: no study steps here (no */manifest.json): give a study's output folder")
-    first = _read_json(manifests[0])
-    study = yaml.safe_load(first["study_text"])
-    steps = [s.get("name") or s["type"] for s in study.get("steps", [])]
-    steps = [s for s in steps if (folder / s / "manifest.json").is_file()]
-    r = Report(title=f"Study report: {study.get('name', folder.name)}")
-    r.para(f"Output folder: {folder}. Steps: {', '.join(steps)}.")
-    screening_ranks = _screening_ranks(folder, study)
-    r.heading("Study file")
-    r.pre(first["study_text"])
-    r.heading("Model")
-    _model_data(r, first["base_config"])
-    for name in steps:
-        d = folder / name
-        m = _read_json(d / "manifest.json")
-        kind = next((s["type"] for s in study["steps"] if (s.get("name") or s["type"]) == name), "")
-        r.heading(f"{name} ({kind})")
-        if (d / "design.json").is_file():
-            design = _read_json(d / "design.json")
-            if kind == "ccd":
-                r.para(f"Central composite design: {design['n_factorial']} factorial + {design['n_star']} star + "
-                       f"{design['n_center']} centre runs, alpha = {design['alpha']:.4f} ({design['alpha_rule']}, "
-                       f"{design['variant']}).")
-            r.table(pd.DataFrame(design["factors"]), "factors and levels")
-            runs = pd.read_csv(d / "runs.csv")
-            r.table(_runs_table(runs, design), f"runs ({(runs['status'] == 'ok').sum()} of {len(runs)} ok)")
-        if (d / "effects.csv").is_file():
-            eff = pd.read_csv(d / "effects.csv")
-            for resp in eff["response"].unique():
-                t = eff[(eff["response"] == resp) & (eff["factor"] != "intercept")].sort_values("rank")
-                r.table(t[["rank", "factor", "coef_coded", "effect", "coef_physical"]], f"main effects on {resp}, ranked")
-                r.figure(lambda eff=eff, resp=resp: figures.pareto_figure(eff, resp), f"{name}_pareto_{resp}",
-                         f"Pareto chart of the effects on {resp}", d / f"pareto_{resp}.png")
-        if (d / "rsm.json").is_file():
-            models = _read_json(d / "rsm.json")["models"]
-            fit = pd.read_csv(d / "fit.csv")
-            coef = pd.read_csv(d / "coefficients.csv")
-            opt = next((_read_json(folder / s / "optimum.json")["x"] for s in steps
-                        if (folder / s / "optimum.json").is_file()), None)
-            for resp, model in models.items():
-                st = model["stats"]
-                r.para(f"{resp}: R^2 = {st['r2']:.5f}, adjusted R^2 = {st['r2_adj']:.5f}, predicted R^2 = "
-                       f"{st['r2_pred']:.5f} ({model['n_runs']} runs, {len(model['terms'])} terms).")
-                r.table(pd.DataFrame(st["anova"]), f"ANOVA of {resp}")
-                r.table(coef[coef["response"] == resp].drop(columns=["response"]), f"coefficients of {resp}")
-                x = opt if opt and set(opt) == set(model["factors"]) else None
-                at = np.array([x[n] for n in model["factors"]]) if x else None
-                r.figure(lambda model=model, at=at: figures.main_effects_figure(model, at), f"{name}_main_{resp}",
-                         f"main effects of {resp}", d / f"main_effects_{resp}.png" if x == _plotted_optimum(d, model) else None)
-                r.figure(lambda model=model, x=x: figures.contour_figure(model, x), f"{name}_contours_{resp}",
-                         f"contours of {resp}", d / f"contours_{resp}.png" if x == _plotted_optimum(d, model) else None)
-                r.figure(lambda fit=fit, resp=resp: figures.predicted_vs_simulated_figure(fit, resp), f"{name}_pvs_{resp}",
-                         f"{resp}: predicted against simulated for the design runs", d / f"predicted_vs_simulated_{resp}.png")
-        if (d / "optimum.json").is_file():
-            o = _read_json(d / "optimum.json")
-            rows = [{"factor": k, "original": o["original"].get(k), "optimum": v} for k, v in o["x"].items()]
-            r.table(pd.DataFrame(rows), f"optimum of {o['response']} on the {o['objective']} "
-                                        f"(f = {o['f']:.5g}, {o['nfev']} evaluations, {o['generations']} generations, "
-                                        f"{'converged' if o['success'] else 'not converged'})")
-            if o.get("verification"):
-                r.table(pd.DataFrame(o["verification"]), "verification: predicted beside simulated")
-            if (d / "history.csv").is_file():
-                r.figure(lambda o=o, d=d: figures.de_history_figure(pd.read_csv(d / "history.csv"), o["response"]),
-                         f"{name}_history", "best value per generation", d / "de_history.png")
-        if (d / "sweep.csv").is_file():
-            sw = pd.read_csv(d / "sweep.csv")
-            adm = _read_json(d / "sweep.json")["highest_admissible_speed_km_h"]
-            r.table(sw[["variant", "speed_km_h", "mean_contact_force_N", "std_contact_force_N",
-                        "stat_max_contact_force_N", "stat_min_contact_force_N", "en50119_pass"]],
-                    "speed sweep with the EN 50119 verdict")
-            r.table(pd.DataFrame([{"variant": k, "highest admissible speed [km/h]": "none" if v is None else v}
-                                  for k, v in adm.items()]), "highest admissible speed (EN 50119)")
-            r.figure(lambda sw=sw: figures.sweep_figure(sw), f"{name}_sweep", "sigma and Fm +/- 3 sigma against speed",
-                     d / "sweep.png")
-        entry = _registered(kind)
-        if entry is not None and entry.report is not None and entry.read is not None:
-            entry.report(r, entry.read(d), {"screening_ranks": screening_ranks})
-        r.para(f"Step ran {m['started']} to {m['ended']} with {m['jobs']} job(s).")
-    r.heading("Provenance")
-    prov = {k: first[k] for k in ("tool", "version", "python", "study_file", "study_sha256", "base_config_file",
-                                   "seed", "host", "cores_available") if k in first}
-    prov.update({f"package {k}": v for k, v in first["packages"].items()})
-    r.table(pd.DataFrame(list(prov.items()), columns=["item", "value"]))
-    return r

@@ -4,10 +4,10 @@ A step gets an :class:`Evaluate` and calls it with a table of points (physical v
 factors, one row per point); it never calls the simulator itself. So a sensitivity analysis runs
 the same code on the FE model, on a response surface, or on the Ishigami function of a test.
 
-- :class:`SimulatorEvaluate`: the points become runs of the study's runner (batched, in parallel),
-  recorded in the step's ``runs.csv``; a point already recorded there (same input hash) is not run
-  again, so a killed step resumes where it was (DE, NSGA-II: the same seed asks for the same
-  points).
+- :class:`pantocli.steps.evaluate.SimulatorEvaluate`: the points become runs of the study's runner
+  (batched, in parallel), recorded in the step's ``runs.csv``; a point already recorded there
+  (same input hash) is not run again, so a killed step resumes where it was (DE, NSGA-II: the
+  same seed asks for the same points).
 - :class:`SurfaceEvaluate`: the fitted quadratic surfaces of a ``fit-rsm`` step.
 - :class:`FunctionEvaluate`: any function of the points.
 """
@@ -15,7 +15,7 @@ the same code on the FE model, on a response surface, or on the Ishigami functio
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -89,82 +89,3 @@ class SurfaceEvaluate(Evaluate):
             vals[name] = np.asarray(s.predict(X[:, cols]), dtype=float)
         ok = np.ones(len(X), dtype=bool)
         return Evaluation(values=vals, ok=ok, messages=[""] * len(X))
-
-
-@dataclass
-class SimulatorEvaluate(Evaluate):
-    """FE runs through the study's runner, recorded in ``table`` (a RunsTable), resumable by hash."""
-
-    ctx: Any                        # pantocli.study.steps.StudyContext
-    table: Any                      # pantocli.io.study_io.RunsTable
-    factors: list[str]
-    responses: list[Any]            # pantocli.study.schema.Response
-    prefix: str
-    fixed: dict[str, float] = field(default_factory=dict)   # config path -> value held for every point
-    kind: str = "simulator"
-    counter: int = 0
-
-    def __post_init__(self):
-        from pantocli.study.responses import outputs_of
-
-        # run ids follow the order of evaluation; recorded rows are matched by input hash
-        self.outputs = outputs_of(self.responses)
-
-    def specs(self, X, extra: list[dict[str, Any]] | None = None, meta: list[dict[str, Any]] | None = None):
-        """One run per row of X; ``extra`` and ``meta`` (optional): more overrides per row (a sample's
-        line) and more columns for its row (the line's seed)."""
-        from pantocli.study.responses import speeds_of, windows_of
-        from pantocli.study.runner import RunSpec
-
-        cfg = self.ctx.study.config
-        out = []
-        for k, x in enumerate(np.atleast_2d(X)):
-            self.counter += 1
-            vals = {n: float(v) for n, v in zip(self.factors, x, strict=True)}
-            overrides = {**self.fixed, **{cfg.factor(n).path: v for n, v in vals.items()}, **(extra[k] if extra else {})}
-            out.append(RunSpec(run_id=f"{self.prefix}-{self.counter:05d}", base=self.ctx.base_dict,
-                               overrides=overrides, speeds_km_h=speeds_of(self.responses), solver=cfg.solver,
-                               meta={**vals, **(meta[k] if meta else {})}, windows_m=windows_of(self.responses)))
-        return out
-
-    def __call__(self, X, label="points", extra=None, meta=None):
-        from pantocli.study.responses import add_responses
-
-        specs = self.specs(X, extra, meta)
-        for s in specs:
-            self.table.order.setdefault(s.run_id, len(self.table.order))
-        known = {str(r["input_hash"]): r for r in self.table.rows.values()}
-        todo = [s for s in specs if s.input_hash not in known]
-        if self.ctx.resume and len(todo) < len(specs):
-            self.ctx.log(f"{label}: {len(specs) - len(todo)} of {len(specs)} runs already recorded")
-        self.ctx.runner.run(todo, on_result=lambda rows: self.table.add([add_responses(r, self.responses)
-                                                                        for r in rows]), label=label)
-        by_hash = {str(r["input_hash"]): r for r in self.table.rows.values()}
-        rows = [dict(by_hash[s.input_hash]) for s in specs]
-        for r in rows:
-            add_responses(r, self.responses)
-        ok = np.array([r["status"] == "ok" for r in rows])
-        vals = {o: np.array([float(r.get(o, np.nan)) if ok[i] else np.nan for i, r in enumerate(rows)])
-                for o in self.outputs}
-        self.ctx.failures += int((~ok).sum())
-        return Evaluation(values=vals, ok=ok, messages=[str(r.get("message", "")) for r in rows], rows=rows)
-
-
-def evaluator_for(ctx, step, factors: list[str], responses: list[Any], prefix: str,
-                  fixed: dict[str, float] | None = None) -> Evaluate:
-    """The Evaluate a global step uses: its ``objective`` (simulator, or the surfaces of a fit-rsm
-    step) over ``factors``; FE runs are recorded in the step folder's runs.csv."""
-    from pantocli.io.study_io import RunsTable
-    from pantocli.study.responses import outputs_of
-
-    if step.objective == "surface":
-        fit = ctx.outcome(step.surface)
-        wanted = outputs_of(responses)
-        missing = [o for o in wanted if o not in fit.surfaces]
-        if missing:
-            raise ConfigError(f"{ctx.study.path}: steps ({step.folder}).surface: step '{step.surface}' has no surface "
-                              f"for {missing[0]!r} (fitted: {', '.join(fit.surfaces)})")
-        return SurfaceEvaluate(surfaces={o: fit.surfaces[o] for o in wanted}, factors=factors)
-    table = RunsTable(ctx.folder(step) / "runs.csv", None, ctx.resume)
-    return SimulatorEvaluate(ctx=ctx, table=table, factors=factors, responses=responses, prefix=prefix,
-                             fixed=dict(fixed or {}))

@@ -14,7 +14,7 @@ from pantocli.config.loader import format_validation_error, load_config, read_ya
 from pantocli.config.overrides import apply_overrides, get_path
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError
-from pantocli.study.schema import StudyConfig
+from pantocli.study.schema import STEP_SCHEMAS, StudyConfig
 
 
 @dataclass(frozen=True)
@@ -36,18 +36,9 @@ def resolve_study_path(name: str | Path) -> Path:
     return study_file(str(name))
 
 
-# --smoke, where the study file says nothing: a coarse mesh, a longer step, tiny samples
+# --smoke, where the study file says nothing: a coarse mesh, a longer step, and tiny samples (each
+# step type's schema says how its own shrink: StepSchema.smoke)
 SMOKE_SET = {"run.element_length_m": 1.0, "run.time_step_s": 2e-3}
-SMOKE_STEPS = {
-    "optimise-de": lambda st: {"maxiter": 2, "popsize": 4, "polish": False} if st.get("objective") == "simulator"
-    else {},
-    "sweep": lambda st: {"speeds_km_h": st["speeds_km_h"][:2]},
-    "morris": lambda st: {"trajectories": 2, "optimal_trajectories": None, "candidates": None},
-    "sobol": lambda st: {"n": 4} if st.get("objective", "simulator") == "simulator" else {"n": min(st.get("n", 64), 64)},
-    "nsga2": lambda st: {"population": 8, "generations": 2},
-    "uncertainty": lambda st: {"samples": 8},
-    "calibrate": lambda st: {"popsize": 4, "maxiter": 1, "profile_points": 3},
-}
 
 
 def _smoke(data: dict[str, Any], cfg: StudyConfig) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -59,7 +50,7 @@ def _smoke(data: dict[str, Any], cfg: StudyConfig) -> tuple[dict[str, Any], dict
         out["out"] = f"{cfg.out}-smoke"
     for st in out["steps"]:
         name = st.get("name") or st["type"]
-        st.update(SMOKE_STEPS.get(st["type"], lambda _s: {})(st))
+        st.update(STEP_SCHEMAS[st["type"]].smoke(st))
         if block and name in block.steps:
             st.update(block.steps[name])
     return out, {**SMOKE_SET, **(block.set if block else {})}

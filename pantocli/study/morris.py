@@ -13,15 +13,9 @@ Writes ``design.csv`` (the points), ``runs.csv`` (simulator), ``morris.csv``.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
-
-from pantocli.study.entry import StepType
-from pantocli.study.outcomes import MorrisOutcome
-from pantocli.study.text import table as text_table
 
 
 def elementary_effects(X: NDArray, Y: NDArray, lo: NDArray, hi: NDArray) -> NDArray:
@@ -76,66 +70,3 @@ def sample(names: list[str], lo: NDArray, hi: NDArray, step, seed: int) -> NDArr
         return salib_morris.sample(problem, step.candidates, num_levels=step.levels,
                                    optimal_trajectories=step.optimal_trajectories, local_optimization=True, seed=seed)
     return salib_morris.sample(problem, step.trajectories, num_levels=step.levels, seed=seed)
-
-
-def run(ctx, step, evaluate=None) -> MorrisOutcome:
-    from pantocli.io.outcomes import write_morris
-    from pantocli.study.evaluate import evaluator_for
-    from pantocli.study.steps import StudyError, _responses, close_manifest, open_manifest, step_factors
-
-    cfg = ctx.study.config
-    names, lo, hi = step_factors(ctx, step)
-    folder, started = open_manifest(ctx, step)
-    responses = _responses(ctx, step.responses)
-    X = sample(names, lo, hi, step, cfg.seed)
-    ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
-    res = ev(X, label=f"{step.folder}: {len(X)} points")
-    bad = res.failed()
-    if bad:
-        raise StudyError(f"{folder}: {len(bad)} of {len(X)} Morris points failed (first: {bad[0][1]}); every point "
-                         "of a trajectory is needed; see runs.csv")
-    table = analyse(names, lo, hi, X, res.values, step.levels, step.resamples, step.conf_level, cfg.seed)
-    info = {"kind": "morris", "factors": names, "low": lo.tolist(), "high": hi.tolist(), "trajectories": step.trajectories,
-            "levels": step.levels, "points": len(X), "objective": ev.kind, "seed": cfg.seed}
-    out = MorrisOutcome(folder=folder, factors=names, X=X, table=table, info=info)
-    write_morris(out, folder)
-    close_manifest(ctx, step, started)
-    return out
-
-
-def read(folder: Path) -> MorrisOutcome:
-    from pantocli.io.outcomes import read_morris
-
-    return read_morris(folder)
-
-
-def plots(outcome: MorrisOutcome, folder: Path) -> list[Path]:
-    from pantocli.io.figures import save_figure
-    from pantocli.plot.figures import morris_figure
-
-    return [p for r in outcome.table["response"].unique()
-            for p in save_figure(morris_figure(outcome.table, r), folder / f"morris_{r}")]
-
-
-def report(r, outcome: MorrisOutcome, context: dict) -> None:
-    from pantocli.plot.figures import morris_figure
-
-    r.para(f"Morris elementary effects: {outcome.info['trajectories']} trajectories on a {outcome.info['levels']}-level "
-           f"grid, {outcome.info['points']} points ({outcome.info['objective']}). mu* ranks a factor's influence, "
-           "sigma its interactions and non-linearity (per unit of the factor's scaled range).")
-    for resp, t in outcome.table.groupby("response", sort=False):
-        r.table(t.sort_values("rank")[["rank", "factor", "mu_star", "mu_star_conf", "mu", "mu_lo", "mu_hi", "sigma",
-                                       "sigma_lo", "sigma_hi"]], f"Morris indices of {resp}")
-        r.figure(lambda resp=resp: morris_figure(outcome.table, resp), f"{outcome.folder.name}_morris_{resp}",
-                 f"mu* against sigma for {resp}", outcome.folder / f"morris_{resp}.png")
-
-
-def summary(outcome: MorrisOutcome) -> list[str]:
-    out = []
-    for resp, t in outcome.table.groupby("response", sort=False):
-        out.append(f"Morris on {resp} ({outcome.info['points']} points; mu*, sigma per unit scaled range)")
-        out.append(text_table(t.sort_values("rank"), ["rank", "factor", "mu_star", "mu_star_conf", "mu", "sigma"]))
-    return out
-
-
-STEP = StepType(type="morris", run=run, read=read, plots=plots, report=report, marker="morris.csv", summary=summary)

@@ -15,16 +15,11 @@ any) evaluated beside them, for the Pareto plot.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
-
-from pantocli.study.entry import StepType
-from pantocli.study.outcomes import NSGA2Outcome
-from pantocli.study.text import table as text_table
 
 FAILED = 1e30      # objective and violation of a point that did not evaluate: dominated by every other
 
@@ -116,100 +111,3 @@ def optimise(evaluate, names: list[str], lo: NDArray, hi: NDArray, objectives: l
         pareto = pd.DataFrame(rows).drop(columns=["generation"]).sort_values(objectives[0][0]).reset_index(drop=True)
     return {"evaluations": evaluations, "pareto": pareto, "hypervolume": pd.DataFrame(hv_rows),
             "reference_point": None if ref[0] is None else ref[0].tolist(), "feasible_found": bool(len(pareto))}
-
-
-def run(ctx, step, evaluate=None) -> NSGA2Outcome:
-    from pantocli.io.outcomes import write_nsga2
-    from pantocli.study.evaluate import evaluator_for
-    from pantocli.study.steps import close_manifest, open_manifest, step_factors
-
-    cfg = ctx.study.config
-    names, lo, hi = step_factors(ctx, step)
-    folder, started = open_manifest(ctx, step)
-    wanted = list(dict.fromkeys([o.response for o in step.objectives] + [c.response for c in step.constraints]))
-    responses = [cfg.response(n) for n in wanted]
-    objectives = [(out, o.minimise) for o in step.objectives for out in cfg.response(o.response).outputs]
-    constraints = [(out, c.min, c.max) for c in step.constraints for out in cfg.response(c.response).outputs]
-    ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
-    tables = optimise(ev, names, lo, hi, objectives, constraints, step.population, step.generations, cfg.seed,
-                      step.reference_point, label=step.folder)
-    marks = _marks(ctx, names)
-    marked = []
-    if marks:
-        X = np.array([[m[n] for n in names] for m in marks.values()])
-        res = ev(X, label=f"{step.folder}: reference designs")
-        for i, (mname, m) in enumerate(marks.items()):
-            marked.append({"design": mname, **m, **{o: float(v[i]) for o, v in res.values.items()},
-                           "status": "ok" if res.ok[i] else "failed"})
-    info = {"kind": "nsga2", "factors": names, "low": lo.tolist(), "high": hi.tolist(),
-            "objectives": [{"output": o, "minimise": m} for o, m in objectives],
-            "constraints": [{"output": o, "min": a, "max": b} for o, a, b in constraints],
-            "population": step.population, "generations": step.generations, "seed": cfg.seed,
-            "reference_point": tables["reference_point"], "feasible_found": tables["feasible_found"],
-            "evaluations": len(tables["evaluations"]), "objective": ev.kind, "marked": marked}
-    out = NSGA2Outcome(folder=folder, evaluations=tables["evaluations"], pareto=tables["pareto"],
-                       hypervolume=tables["hypervolume"], info=info)
-    write_nsga2(out, folder)
-    close_manifest(ctx, step, started)
-    return out
-
-
-def _marks(ctx, names: list[str]) -> dict[str, dict[str, float]]:
-    """The original design, and the optimum of an optimise-de step of the study over these factors."""
-    marks = {"original": {n: ctx.study.levels[n][1] for n in names}}
-    for st in ctx.study.config.steps:
-        if st.type == "optimise-de" and (st.folder in ctx.state or (ctx.out / st.folder / "optimum.json").is_file()):
-            x = ctx.outcome(st.folder).optimum["x"]
-            if set(x) <= set(names):
-                marks[f"DE optimum ({st.folder})"] = {n: x.get(n, ctx.study.levels[n][1]) for n in names}
-    return marks
-
-
-def read(folder: Path) -> NSGA2Outcome:
-    from pantocli.io.outcomes import read_nsga2
-
-    return read_nsga2(folder)
-
-
-def plots(outcome: NSGA2Outcome, folder: Path) -> list[Path]:
-    from pantocli.io.figures import save_figure
-    from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
-
-    return (save_figure(pareto_front_figure(outcome), folder / "pareto_front")
-            + save_figure(hypervolume_figure(outcome.hypervolume), folder / "hypervolume"))
-
-
-def report(r, outcome: NSGA2Outcome, context: dict) -> None:
-    from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
-
-    i = outcome.info
-    objs = ", ".join(f"{'min' if o['minimise'] else 'max'} {o['output']}" for o in i["objectives"])
-    cons = ", ".join(f"{c['output']} {'<= ' + format(c['max'], 'g') if c['max'] is not None else ''}"
-                     f"{'>= ' + format(c['min'], 'g') if c['min'] is not None else ''}" for c in i["constraints"])
-    r.para(f"NSGA-II: {objs}" + (f", subject to {cons}" if cons else "") + f"; population {i['population']}, "
-           f"{i['generations']} generations, {i['evaluations']} evaluations ({i['objective']}).")
-    if not i["feasible_found"]:
-        r.para("No evaluated design meets every constraint: there is no feasible Pareto front in this box.")
-    else:
-        r.table(outcome.pareto, f"the non-dominated set ({len(outcome.pareto)} designs)")
-    if i.get("marked"):
-        r.table(pd.DataFrame(i["marked"]), "reference designs")
-    r.figure(lambda: pareto_front_figure(outcome), f"{outcome.folder.name}_pareto_front", "the Pareto front",
-             outcome.folder / "pareto_front.png")
-    r.figure(lambda: hypervolume_figure(outcome.hypervolume), f"{outcome.folder.name}_hypervolume",
-             "hypervolume per generation", outcome.folder / "hypervolume.png")
-
-
-def summary(outcome: NSGA2Outcome) -> list[str]:
-    hv = outcome.hypervolume
-    out = [f"{outcome.info['evaluations']} evaluations; "
-           + (f"Pareto front of {len(outcome.pareto)} designs" if outcome.info["feasible_found"]
-              else "no feasible design found (every point violates a constraint)")
-           + (f"; hypervolume {hv['hypervolume'].iloc[-1]:.5g}" if len(hv) else "")]
-    if len(outcome.pareto):
-        cols = [*outcome.info["factors"], *[o["output"] for o in outcome.info["objectives"]]]
-        out.append(text_table(outcome.pareto, cols))
-    return out
-
-
-STEP = StepType(type="nsga2", run=run, read=read, plots=plots, report=report, marker="pareto.csv", summary=summary)

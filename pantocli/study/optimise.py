@@ -18,7 +18,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import differential_evolution
 
+from pantocli.study.points import PointRuns
+from pantocli.study.responses import add_responses
 from pantocli.study.rsm import ResponseSurface
+from pantocli.study.runner import RunSpec, execute
+from pantocli.study.schema import Response
 
 
 @dataclass(frozen=True)
@@ -119,3 +123,28 @@ def minimise(objective: Callable[[NDArray[np.float64]], float], bounds: list[tup
                     population=np.asarray(res.get("population")) if "population" in res else None,
                     population_energies=np.asarray(res.get("population_energies"))
                     if "population_energies" in res else None)
+
+
+@dataclass(frozen=True)
+class SimulatorObjective:
+    """Penalised objective straight from the simulator (picklable: carries its runs' base config)."""
+
+    points: PointRuns
+    responses: tuple[Response, ...]
+    response: str
+    minimise: bool
+    constraints: tuple[tuple[str, float | None, float | None], ...]
+    penalty: float
+
+    def spec(self, x: NDArray[np.float64], run_id: str) -> RunSpec:
+        return self.points.spec(run_id, self.points.values(x))
+
+    def from_row(self, row: dict[str, Any]) -> float:
+        if row["status"] != "ok":
+            return float("inf")
+        add_responses(row, list(self.responses))
+        return penalised({r.name: row[r.name] for r in self.responses}, self.response, self.minimise,
+                         list(self.constraints), self.penalty)
+
+    def __call__(self, x: NDArray[np.float64]) -> float:
+        return self.from_row(execute(self.spec(np.asarray(x), "de")))

@@ -1,6 +1,5 @@
-"""The outcome objects of the global steps and of calibrate: plain, frozen data (what a step
-computed), below both the steps that make them and the io layer that writes and reads them, so
-neither imports the other to name them."""
+"""The outcome objects of the study steps: plain, frozen data (what a step computed), below the
+step types that make, write and read them (:mod:`pantocli.steps`)."""
 
 from __future__ import annotations
 
@@ -10,6 +9,49 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
+
+from pantocli.study.optimise import DEResult
+from pantocli.study.rsm import ResponseSurface
+
+
+@dataclass(frozen=True)
+class DesignOutcome:
+    """A design's runs (plackett-burman, ccd); a screening adds its ranked main effects."""
+
+    folder: Path
+    factors: list[str]
+    coded: NDArray[np.float64]
+    design: pd.DataFrame            # run_id, coded_<factor>..., <factor>... (physical)
+    runs: pd.DataFrame
+    info: dict                      # design.json
+    effects: pd.DataFrame | None = None   # response, factor, coef_coded, effect, coef_physical, rank
+
+
+@dataclass(frozen=True)
+class FitOutcome:
+    folder: Path
+    surfaces: dict[str, ResponseSurface]
+    source: str = ""                                 # the runs table fitted
+    coefficients: pd.DataFrame | None = None
+    anova: pd.DataFrame | None = None
+    fit: pd.DataFrame | None = None                  # response, run_id, observed, predicted
+
+
+@dataclass(frozen=True)
+class OptimiseOutcome:
+    folder: Path
+    factors: list[str]
+    result: DEResult | None        # None when read back from optimum.json
+    optimum: dict
+    history: pd.DataFrame | None = None             # generation, best_f, <factor>...
+    verification: pd.DataFrame | None = None
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    folder: Path
+    table: pd.DataFrame
+    admissible: dict[str, float | None]
 
 
 @dataclass(frozen=True)
@@ -55,3 +97,5 @@ class CalibrationOutcome:
     residuals: pd.DataFrame
     spread: pd.DataFrame
     info: dict
+    history: pd.DataFrame | None = None       # generation, best_misfit, <unknown>...
+    pieces: dict[str, str] | None = None       # calibrated_<kind>.yaml -> its text

@@ -31,10 +31,10 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from pantocli import __version__
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError, PantoError
 from pantocli.study.columns import at_speed, band_column, stat_column
+from pantocli.version import __version__
 
 
 @dataclass(frozen=True)

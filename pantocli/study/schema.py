@@ -20,7 +20,7 @@
 from __future__ import annotations
 
 from pathlib import PurePath
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
@@ -95,15 +95,35 @@ class Response(_Frozen):
         return [self.name]
 
 
-class _Step(_Frozen):
+class StepSchema(_Frozen):
+    """The fields every step has; a step type's schema subclasses it with ``type: Literal[...]``
+    and its own fields, and says what of the study it refers to (``cross_checks``, ``references``)
+    and how ``--smoke`` shrinks it (``smoke``). :func:`register_step_schema` makes a subclass a
+    ``type:`` that study files may name."""
+
     name: str | None = Field(default=None, description="Output subfolder; default: the step type.")
 
     @property
     def folder(self) -> str:
         return self.name or self.type  # type: ignore[attr-defined]
 
+    def cross_checks(self, where: str, factors: list[str], responses: list[Response]) -> tuple[list[str], list[str]]:
+        """The response names this step uses beyond ``responses:``, and its problems with the study's
+        factors and responses (each line starting with ``where``)."""
+        return [], []
 
-class PlackettBurmanStep(_Step):
+    def references(self) -> list[tuple[str, str, tuple[str, ...]]]:
+        """(field, step name, the step types it may be) of each earlier step this one reads."""
+        return []
+
+    @classmethod
+    def smoke(cls, data: dict[str, Any]) -> dict[str, Any]:
+        """The fields that ``--smoke`` replaces in a step's raw data (where the study file's ``smoke:``
+        block says nothing): tiny samples, few generations."""
+        return {}
+
+
+class PlackettBurmanStep(StepSchema):
     type: Literal["plackett-burman"]
     factors: list[str] | None = Field(default=None, description="Factor names; default: all.")
     responses: list[str] | None = None
@@ -112,7 +132,7 @@ class PlackettBurmanStep(_Step):
                                                      "default: the smallest that fits.")
 
 
-class CCDStep(_Step):
+class CCDStep(StepSchema):
     type: Literal["ccd"]
     factors: list[str] | None = None
     responses: list[str] | None = None
@@ -122,10 +142,13 @@ class CCDStep(_Step):
                                                        "deterministic: one centre point suffices.")
 
 
-class FitRSMStep(_Step):
+class FitRSMStep(StepSchema):
     type: Literal["fit-rsm"]
     design: str = Field(description="Name of the design step whose runs.csv is fitted.")
     responses: list[str] | None = Field(default=None, description="Responses to fit; default: all of the design's.")
+
+    def references(self):
+        return [("design", self.design, ("plackett-burman", "ccd"))]
 
 
 class Constraint(_Frozen):
@@ -140,7 +163,7 @@ class Constraint(_Frozen):
         return self
 
 
-class OptimiseDEStep(_Step):
+class OptimiseDEStep(StepSchema):
     type: Literal["optimise-de"]
     objective: Literal["surface", "simulator"] = Field(default="surface", description="Optimise on a "
                                                        "fitted surface or directly on the simulator.")
@@ -166,6 +189,23 @@ class OptimiseDEStep(_Step):
             raise ValueError("an objective on the surface needs `surface:` (the name of a fit-rsm step)")
         return self
 
+    def cross_checks(self, where, factors, responses):
+        used = [self.response] + [c.response for c in self.constraints]
+        problems = []
+        for n in used:
+            r = next((x for x in responses if x.name == n), None)
+            if r is not None and len(r.outputs) > 1:
+                problems.append(f"{where}: response '{n}' has one value per speed (aggregate: each); DE "
+                                "needs one number: aggregate it (max, min or mean) or use an nsga2 step")
+        return used, problems
+
+    def references(self):
+        return [("surface", self.surface, ("fit-rsm",))] if self.objective == "surface" and self.surface else []
+
+    @classmethod
+    def smoke(cls, data):
+        return {"maxiter": 2, "popsize": 4, "polish": False} if data.get("objective") == "simulator" else {}
+
 
 class Variant(_Frozen):
     name: str
@@ -173,13 +213,20 @@ class Variant(_Frozen):
     set: dict[str, float] = Field(default_factory=dict, description="Dotted-path overrides.")
 
 
-class SweepStep(_Step):
+class SweepStep(StepSchema):
     type: Literal["sweep"]
     speeds_km_h: list[Annotated[float, Field(gt=0)]] = Field(min_length=1)
     variants: list[Variant] = Field(default_factory=lambda: [Variant(name="original")])
 
+    def references(self):
+        return [("variants.from_optimum", v.from_optimum, ("optimise-de",)) for v in self.variants if v.from_optimum]
 
-class _GlobalStep(_Step):
+    @classmethod
+    def smoke(cls, data):
+        return {"speeds_km_h": data["speeds_km_h"][:2]}
+
+
+class _GlobalStep(StepSchema):
     factors: list[str] | None = Field(default=None, description="Factor names; default: all.")
     objective: Literal["simulator", "surface"] = Field(default="simulator", description="Evaluate on the FE "
                                                        "model, or on the surfaces of a fit-rsm step.")
@@ -190,6 +237,9 @@ class _GlobalStep(_Step):
         if self.objective == "surface" and not self.surface:
             raise ValueError("an objective on the surface needs `surface:` (the name of a fit-rsm step)")
         return self
+
+    def references(self):
+        return [("surface", self.surface, ("fit-rsm",))] if self.objective == "surface" and self.surface else []
 
 
 class MorrisStep(_GlobalStep):
@@ -216,6 +266,10 @@ class MorrisStep(_GlobalStep):
                 raise ValueError("with optimal_trajectories, give trajectories the same number (the ones run)")
         return self
 
+    @classmethod
+    def smoke(cls, data):
+        return {"trajectories": 2, "optimal_trajectories": None, "candidates": None}
+
 
 class SobolStep(_GlobalStep):
     """Sobol' indices (SALib, Saltelli's sampling): first order, total, optionally second order."""
@@ -235,6 +289,10 @@ class SobolStep(_GlobalStep):
                              f"{1 << (self.n.bit_length() - 1)} or {1 << self.n.bit_length()}")
         return self
 
+    @classmethod
+    def smoke(cls, data):
+        return {"n": 4} if data.get("objective", "simulator") == "simulator" else {"n": min(data.get("n", 64), 64)}
+
 
 class Objective(_Frozen):
     response: str
@@ -253,6 +311,21 @@ class NSGA2Step(_GlobalStep):
     reference_point: list[float] | None = Field(default=None, description="Hypervolume reference (one value per "
                                                 "objective, minimised sense); default: 1.1 x the worst of the "
                                                 "first generation's feasible points.")
+
+    def cross_checks(self, where, factors, responses):
+        n_obj = sum(len(next((x for x in responses if x.name == o.response), Response(
+            name="x", statistic="std_contact_force_N", speed_km_h=1.0)).outputs) for o in self.objectives)
+        problems = []
+        if n_obj < 2:
+            problems.append(f"{where}.objectives: {n_obj} objective value(s); NSGA-II needs two or more "
+                            "(for one, use optimise-de)")
+        if self.reference_point is not None and len(self.reference_point) != n_obj:
+            problems.append(f"{where}.reference_point: {len(self.reference_point)} value(s) for {n_obj} objectives")
+        return [o.response for o in self.objectives] + [c.response for c in self.constraints], problems
+
+    @classmethod
+    def smoke(cls, data):
+        return {"population": 8, "generations": 2}
 
 
 class Scatter(_Frozen):
@@ -354,6 +427,29 @@ class UncertaintyStep(_GlobalStep):
                              "(a response surface knows one line)")
         return self
 
+    def cross_checks(self, where, factors, responses):
+        problems = []
+        for j, t in enumerate(self.tolerances):
+            if t.factor not in factors:
+                problems.append(f"{where}.tolerances[{j}].factor: unknown factor '{t.factor}' (known: "
+                                f"{', '.join(factors)})")
+        for n in (self.design.set or {}):
+            if n not in factors:
+                problems.append(f"{where}.design.set: unknown factor '{n}' (known: {', '.join(factors)})")
+        return [], problems
+
+    def references(self):
+        refs = super().references()
+        if self.design.from_optimum:
+            refs.append(("design.from_optimum", self.design.from_optimum, ("optimise-de",)))
+        if self.design.from_pareto:
+            refs.append(("design.from_pareto", self.design.from_pareto, ("nsga2",)))
+        return refs
+
+    @classmethod
+    def smoke(cls, data):
+        return {"samples": 8}
+
 
 class Target(_Frozen):
     """A measured value to fit: a statistic at a speed, or the power of the filtered force in a band."""
@@ -421,7 +517,7 @@ class Measured(_Frozen):
         "targets).")
 
 
-class CalibrateStep(_Step):
+class CalibrateStep(StepSchema):
     """Fit unknown config values to measured statistics by DE on the simulator."""
 
     type: Literal["calibrate"]
@@ -446,9 +542,31 @@ class CalibrateStep(_Step):
             raise ValueError("give targets (a table) or measured (a record)")
         return self
 
+    def cross_checks(self, where, factors, responses):
+        return [], [f"{where}.unknowns[{j}]: unknown factor '{n}' (known: {', '.join(factors)})"
+                    for j, n in enumerate(self.unknowns) if n not in factors]
 
-Step = Annotated[PlackettBurmanStep | CCDStep | FitRSMStep | OptimiseDEStep | SweepStep | MorrisStep | SobolStep
-                 | NSGA2Step | UncertaintyStep | CalibrateStep, Field(discriminator="type")]
+    @classmethod
+    def smoke(cls, data):
+        return {"popsize": 4, "maxiter": 1, "profile_points": 3}
+
+
+# the step types a study file may name: ``type:`` -> schema; :func:`register_step_schema` adds one
+# (the registry of step types, :mod:`pantocli.steps.registry`, does so for each type it is given)
+STEP_SCHEMAS: dict[str, type[StepSchema]] = {}
+
+
+def step_tag(cls: type[StepSchema]) -> str:
+    ann = cls.model_fields["type"].annotation
+    args = getattr(ann, "__args__", ())
+    if getattr(ann, "__origin__", None) is not Literal or len(args) != 1 or not isinstance(args[0], str):
+        raise TypeError(f"{cls.__name__}.type must be Literal['<the step type>'], not {ann!r}")
+    return args[0]
+
+
+def _steps_annotation() -> Any:
+    schemas = tuple(STEP_SCHEMAS.values())
+    return list[Annotated[Union[schemas], Field(discriminator="type")]]  # noqa: UP007 (a union of a tuple)
 
 
 def _relative_out(v: str | None) -> str | None:
@@ -482,7 +600,7 @@ class StudyConfig(_Frozen):
         default=None, description="Output folder, relative to the working directory; default results/studies/<name>.")
     factors: list[Factor] = Field(min_length=1)
     responses: list[Response] = Field(min_length=1)
-    steps: list[Step] = Field(min_length=1)
+    steps: list[StepSchema] = Field(min_length=1)   # the union of STEP_SCHEMAS, set by register_step_schema
     smoke: Smoke | None = Field(default=None, description="The study in a smoke form (--smoke); default: a "
                                 "coarse mesh and tiny samples.")
 
@@ -502,52 +620,13 @@ class StudyConfig(_Frozen):
                 if n not in fnames:
                     problems.append(f"{where}.factors: unknown factor '{n}' (known: {', '.join(fnames)})")
             rs = list(getattr(st, "responses", None) or [])
-            if isinstance(st, OptimiseDEStep):
-                rs += [st.response] + [c.response for c in st.constraints]
-                for n in [st.response] + [c.response for c in st.constraints]:
-                    r = next((x for x in self.responses if x.name == n), None)
-                    if r is not None and len(r.outputs) > 1:
-                        problems.append(f"{where}: response '{n}' has one value per speed (aggregate: each); DE "
-                                        "needs one number: aggregate it (max, min or mean) or use an nsga2 step")
-            if isinstance(st, NSGA2Step):
-                rs += [o.response for o in st.objectives] + [c.response for c in st.constraints]
-                n_obj = sum(len(next((x for x in self.responses if x.name == o.response), Response(
-                    name="x", statistic="std_contact_force_N", speed_km_h=1.0)).outputs) for o in st.objectives)
-                if n_obj < 2:
-                    problems.append(f"{where}.objectives: {n_obj} objective value(s); NSGA-II needs two or more "
-                                    "(for one, use optimise-de)")
-                if st.reference_point is not None and len(st.reference_point) != n_obj:
-                    problems.append(f"{where}.reference_point: {len(st.reference_point)} value(s) for {n_obj} "
-                                    "objectives")
-            if isinstance(st, CalibrateStep):
-                for j, n in enumerate(st.unknowns):
-                    if n not in fnames:
-                        problems.append(f"{where}.unknowns[{j}]: unknown factor '{n}' (known: {', '.join(fnames)})")
-            if isinstance(st, UncertaintyStep):
-                for j, t in enumerate(st.tolerances):
-                    if t.factor not in fnames:
-                        problems.append(f"{where}.tolerances[{j}].factor: unknown factor '{t.factor}' (known: "
-                                        f"{', '.join(fnames)})")
-                for n in (st.design.set or {}):
-                    if n not in fnames:
-                        problems.append(f"{where}.design.set: unknown factor '{n}' (known: {', '.join(fnames)})")
+            more, step_problems = st.cross_checks(where, fnames, list(self.responses))
+            rs += more
+            problems += step_problems
             for n in rs:
                 if n not in rnames:
                     problems.append(f"{where}: unknown response '{n}' (known: {', '.join(rnames)})")
-            refs = []
-            if isinstance(st, _GlobalStep) and st.objective == "surface" and st.surface:
-                refs.append(("surface", st.surface, ("fit-rsm",)))
-            if isinstance(st, UncertaintyStep) and st.design.from_optimum:
-                refs.append(("design.from_optimum", st.design.from_optimum, ("optimise-de",)))
-            if isinstance(st, UncertaintyStep) and st.design.from_pareto:
-                refs.append(("design.from_pareto", st.design.from_pareto, ("nsga2",)))
-            if isinstance(st, FitRSMStep):
-                refs.append(("design", st.design, ("plackett-burman", "ccd")))
-            if isinstance(st, OptimiseDEStep) and st.objective == "surface" and st.surface:
-                refs.append(("surface", st.surface, ("fit-rsm",)))
-            if isinstance(st, SweepStep):
-                refs += [("variants.from_optimum", v.from_optimum, ("optimise-de",))
-                         for v in st.variants if v.from_optimum]
+            refs = st.references()
             for field, ref, types in refs:
                 if seen.get(ref) not in types:
                     problems.append(f"{where}.{field}: '{ref}' is not an earlier step of type "
@@ -564,3 +643,24 @@ class StudyConfig(_Frozen):
 
     def response(self, name: str) -> Response:
         return next(r for r in self.responses if r.name == name)
+
+
+def register_step_schema(cls: type[StepSchema]) -> str:
+    """Make ``cls`` a step type that study files may name (its ``type:`` literal); a type of the same
+    name is replaced. Returns the type's name."""
+    if not (isinstance(cls, type) and issubclass(cls, StepSchema)):
+        raise TypeError(f"{cls!r} is not a StepSchema subclass")
+    tag = step_tag(cls)
+    STEP_SCHEMAS[tag] = cls
+    StudyConfig.model_fields["steps"].annotation = _steps_annotation()
+    StudyConfig.model_rebuild(force=True)
+    return tag
+
+
+def step_schema(kind: str) -> type[StepSchema] | None:
+    return STEP_SCHEMAS.get(kind)
+
+
+for _cls in (PlackettBurmanStep, CCDStep, FitRSMStep, OptimiseDEStep, SweepStep, MorrisStep, SobolStep, NSGA2Step,
+             UncertaintyStep, CalibrateStep):
+    register_step_schema(_cls)

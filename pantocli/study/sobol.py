@@ -11,15 +11,9 @@ Writes ``design.csv``, ``runs.csv`` (simulator), ``sobol.csv`` (and ``sobol_seco
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
-
-from pantocli.study.entry import StepType
-from pantocli.study.outcomes import SobolOutcome
-from pantocli.study.text import table as text_table
 
 
 def problem_of(names: list[str], lo, hi) -> dict:
@@ -56,74 +50,3 @@ def analyse(names, lo, hi, Y: dict[str, NDArray], second_order: bool, resamples:
 
 def runs_needed(k: int, n: int, second_order: bool) -> int:
     return n * (2 * k + 2) if second_order else n * (k + 2)
-
-
-def run(ctx, step, evaluate=None) -> SobolOutcome:
-    from pantocli.io.outcomes import write_sobol
-    from pantocli.study.evaluate import evaluator_for
-    from pantocli.study.steps import StudyError, _responses, close_manifest, open_manifest, step_factors
-
-    cfg = ctx.study.config
-    names, lo, hi = step_factors(ctx, step)
-    folder, started = open_manifest(ctx, step)
-    responses = _responses(ctx, step.responses)
-    X = sample(names, lo, hi, step.n, step.second_order, cfg.seed)
-    ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
-    res = ev(X, label=f"{step.folder}: {len(X)} points")
-    bad = res.failed()
-    if bad:
-        raise StudyError(f"{folder}: {len(bad)} of {len(X)} Sobol' points failed (first: {bad[0][1]}); the "
-                         "estimators need every point; see runs.csv")
-    table, second = analyse(names, lo, hi, res.values, step.second_order, step.resamples, step.conf_level, cfg.seed)
-    info = {"kind": "sobol", "factors": names, "low": lo.tolist(), "high": hi.tolist(), "n": step.n,
-            "second_order": step.second_order, "points": len(X), "objective": ev.kind, "seed": cfg.seed,
-            "conf_level": step.conf_level}
-    out = SobolOutcome(folder=folder, factors=names, X=X, table=table, second=second, info=info)
-    write_sobol(out, folder)
-    close_manifest(ctx, step, started)
-    return out
-
-
-def read(folder: Path) -> SobolOutcome:
-    from pantocli.io.outcomes import read_sobol
-
-    return read_sobol(folder)
-
-
-def plots(outcome: SobolOutcome, folder: Path) -> list[Path]:
-    from pantocli.io.figures import save_figure
-    from pantocli.plot.figures import sobol_figure
-
-    return [p for r in outcome.table["response"].unique()
-            for p in save_figure(sobol_figure(outcome.table, r), folder / f"sobol_{r}")]
-
-
-def report(r, outcome: SobolOutcome, context: dict) -> None:
-    from pantocli.plot.figures import sobol_figure
-
-    i = outcome.info
-    r.para(f"Sobol' indices: N = {i['n']} base points, {i['points']} evaluations ({i['objective']}); "
-           f"{i['conf_level']:.0%} bootstrap intervals. S1: the share of the variance a factor explains alone; ST: "
-           "its share with every interaction.")
-    pb = context.get("screening_ranks", {})
-    for resp, t in outcome.table.groupby("response", sort=False):
-        t = t.sort_values("rank")[["rank", "factor", "S1", "S1_conf", "ST", "ST_conf"]].copy()
-        if resp in pb:
-            t["Plackett-Burman rank"] = [pb[resp].get(f, "") for f in t["factor"]]
-        r.table(t, f"Sobol' indices of {resp}" + (" beside the screening ranking" if resp in pb else ""))
-        r.figure(lambda resp=resp: sobol_figure(outcome.table, resp), f"{outcome.folder.name}_sobol_{resp}",
-                 f"Sobol' indices of {resp}", outcome.folder / f"sobol_{resp}.png")
-    if outcome.second is not None:
-        r.table(outcome.second, "second-order indices")
-
-
-def summary(outcome: SobolOutcome) -> list[str]:
-    out = []
-    for resp, t in outcome.table.groupby("response", sort=False):
-        out.append(f"Sobol' indices of {resp} ({outcome.info['points']} points, {outcome.info['conf_level']:.0%} "
-                   "intervals)")
-        out.append(text_table(t.sort_values("rank"), ["rank", "factor", "S1", "S1_conf", "ST", "ST_conf"]))
-    return out
-
-
-STEP = StepType(type="sobol", run=run, read=read, plots=plots, report=report, marker="sobol.csv", summary=summary)

@@ -19,17 +19,12 @@ Writes ``samples.csv`` (inputs and outputs), ``uncertainty.csv``, ``uncertainty.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 from scipy import stats
-
-from pantocli.study.entry import StepType
-from pantocli.study.outcomes import UncertaintyOutcome
-from pantocli.study.text import table as text_table
 
 NORMAL_CUT = (float(stats.norm.cdf(-4.0)), float(stats.norm.cdf(4.0)))
 
@@ -115,130 +110,3 @@ def en50119_risk(rows: list[dict[str, Any]] | None, speeds: tuple[float, ...]) -
             out.append({"speed_km_h": v, "check": check, "failures": k, "of_which_failed_runs": int(failed.sum()),
                         "runs": len(rows), "probability": k / len(rows), "ci_low": a, "ci_high": b})
     return out
-
-
-def design_center(ctx, step) -> tuple[str, dict[str, float]]:
-    """The design's label and its values: the toleranced factors and those the design sets (the rest
-    of the config stays at the base values). Two factors on one config path cannot both be given."""
-    from pantocli.study.steps import StudyError
-
-    levels = ctx.study.levels
-    cfg = ctx.study.config
-    d = step.design
-    if d.original:
-        label, given = "original", {}
-    elif d.set:
-        label, given = "given values", dict(d.set)
-    elif d.from_optimum:
-        label, given = f"optimum of {d.from_optimum}", dict(ctx.outcome(d.from_optimum).optimum["x"])
-    else:
-        front = ctx.outcome(d.from_pareto).pareto
-        if front.empty:
-            raise StudyError(f"{ctx.out / d.from_pareto}: the Pareto front is empty (no feasible design): nothing "
-                             "to pick")
-        if d.pick.startswith("min:"):
-            col = d.pick[4:]
-            if col not in front.columns:
-                raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: {col!r} is not an objective "
-                                 f"of '{d.from_pareto}' (columns: {', '.join(front.columns)})")
-            row = front.loc[front[col].idxmin()]
-        else:
-            k = int(d.pick)
-            if not 0 <= k < len(front):
-                raise StudyError(f"{ctx.study.path}: steps ({step.folder}).design.pick: row {k} of a front of "
-                                 f"{len(front)}")
-            row = front.iloc[k]
-        label = f"Pareto point {d.pick} of {d.from_pareto}"
-        given = {n: float(row[n]) for n in ctx.outcome(d.from_pareto).info["factors"]}
-    names = list(dict.fromkeys([*given, *(t.factor for t in step.tolerances)]))
-    by_path: dict[str, str] = {}
-    for n in names:
-        p = cfg.factor(n).path
-        if p in by_path:
-            raise StudyError(f"{ctx.study.path}: steps ({step.folder}): factors '{by_path[p]}' and '{n}' both set {p}")
-        by_path[p] = n
-    return label, {n: float(given.get(n, levels[n][1])) for n in names}
-
-
-def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
-    from pantocli.io.outcomes import write_uncertainty
-    from pantocli.study.evaluate import evaluator_for
-    from pantocli.study.responses import speeds_of
-    from pantocli.study.steps import _responses, close_manifest, open_manifest
-
-    cfg = ctx.study.config
-    folder, started = open_manifest(ctx, step)
-    label, center = design_center(ctx, step)
-    names = list(center)
-    responses = _responses(ctx, step.responses)
-    X = draw(center, step.tolerances, step.samples, step.method, cfg.seed)
-    ev = evaluate or evaluator_for(ctx, step, names, responses, prefix=step.folder)
-    label_ = f"{step.folder}: {len(X)} samples"
-    if step.line is not None:       # a different line per sample (the simulator: checked by the schema)
-        X["line_seed"] = line_seeds(cfg.seed, len(X))
-        res = ev(X[names].to_numpy(), label=label_, extra=[line_overrides(step.line, int(s)) for s in X["line_seed"]],
-                 meta=[{"line_seed": int(s)} for s in X["line_seed"]])
-    else:
-        res = ev(X[names].to_numpy(), label=label_)
-    samples = X.copy()
-    for out, v in res.values.items():
-        samples[out] = v
-    samples["status"] = np.where(res.ok, "ok", "failed")
-    table = summarise(res.values, res.ok)
-    risk = en50119_risk(res.rows, speeds_of(responses))
-    info = {"kind": "uncertainty", "design": label, "center": center, "samples": step.samples, "method": step.method,
-            "seed": cfg.seed, "tolerances": [t.model_dump() for t in step.tolerances],
-            "line": step.line.model_dump() if step.line is not None else None, "objective": ev.kind,
-            "failed": int((~res.ok).sum()), "en50119": risk}
-    out = UncertaintyOutcome(folder=folder, samples=samples, table=table, info=info)
-    write_uncertainty(out, folder)
-    close_manifest(ctx, step, started)
-    return out
-
-
-def read(folder: Path) -> UncertaintyOutcome:
-    from pantocli.io.outcomes import read_uncertainty
-
-    return read_uncertainty(folder)
-
-
-def plots(outcome: UncertaintyOutcome, folder: Path) -> list[Path]:
-    from pantocli.io.figures import save_figure
-    from pantocli.plot.figures import uncertainty_figure
-
-    return save_figure(uncertainty_figure(outcome), folder / "histograms")
-
-
-def report(r, outcome: UncertaintyOutcome, context: dict) -> None:
-    from pantocli.plot.figures import uncertainty_figure
-
-    i = outcome.info
-    tol = ", ".join(f"{t['factor']} " + (f"normal sd {t['normal']['sd_percent']:g} %" if t.get("normal")
-                                         else f"uniform +/- {t['uniform']['percent']:g} %") for t in i["tolerances"])
-    line = i.get("line")
-    if line:
-        parts = ([f"dropper lengths sd {line['dropper_length_sd_mm']:g} mm"] if line.get("dropper_length_sd_mm") else [])
-        if line.get("waviness"):
-            w = line["waviness"]
-            parts.append(f"waviness {w['rms_mm']:g} mm rms over {w['wavelength_min_m']:g} - {w['wavelength_max_m']:g} m")
-        tol = ", ".join([*parts, tol]) if tol else ", ".join(parts)
-        tol += " (a different line per sample)"
-    r.para(f"Uncertainty of the {i['design']}: {i['samples']} {i['method']} samples ({i['objective']}), {tol}; "
-           f"{i['failed']} failed.")
-    r.table(outcome.table, "spread of each response")
-    if i["en50119"]:
-        r.table(pd.DataFrame(i["en50119"]), "probability of failing each EN 50119 check (95 % Wilson interval)")
-    r.figure(lambda: uncertainty_figure(outcome), f"{outcome.folder.name}_histograms", "histograms of the responses",
-             outcome.folder / "histograms.png")
-
-
-def summary(outcome: UncertaintyOutcome) -> list[str]:
-    i = outcome.info
-    return [f"{i['samples']} samples around the {i['design']} ({i['failed']} failed)",
-            text_table(outcome.table, ["response", "mean", "std", "p5", "p50", "p95"]),
-            *(f"  P({r['check']} at {r['speed_km_h']:g} km/h) = {r['probability']:.3f} "
-              f"[{r['ci_low']:.3f}, {r['ci_high']:.3f}]" for r in i["en50119"])]
-
-
-STEP = StepType(type="uncertainty", run=run, read=read, plots=plots, report=report, marker="uncertainty.csv",
-                summary=summary)

@@ -21,10 +21,10 @@ import numpy as np
 import pytest
 import yaml
 
+from pantocli.steps.context import StudyContext
 from pantocli.study.evaluate import FunctionEvaluate
 from pantocli.study.load import load_study
 from pantocli.study.runner import Runner
-from pantocli.study.steps import StudyContext
 from tests.conftest import DATA
 
 # five numeric config paths of the tiny run file; a step sees only their ranges
@@ -60,7 +60,7 @@ def ishigami(X: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def test_sobol_on_ishigami(tmp_path):
-    from pantocli.study import sobol
+    from pantocli.steps import sobol
 
     ctx = _context(tmp_path, [{"type": "sobol", "name": "sobol", "n": 4096}], 3, ["y"])
     step = ctx.study.config.steps[0]
@@ -78,13 +78,14 @@ def test_sobol_on_ishigami(tmp_path):
             est, conf = t.loc[name, kind], t.loc[name, f"{kind}_conf"]
             assert abs(est - exact[kind][i]) <= conf and abs(est - exact[kind][i]) <= 0.02, (kind, name, est)
     assert ev.calls == 4096 * 5
+    sobol.write(out, tmp_path / "out" / "sobol")
     assert (tmp_path / "out" / "sobol" / "sobol.csv").is_file()
     again = sobol.read(tmp_path / "out" / "sobol")
     assert np.allclose(again.table["ST"], out.table["ST"])
 
 
 def test_sobol_second_order_on_ishigami(tmp_path):
-    from pantocli.study import sobol
+    from pantocli.steps import sobol
 
     ctx = _context(tmp_path, [{"type": "sobol", "name": "sobol", "n": 2048, "second_order": True}], 3, ["y"])
     out = sobol.run(ctx, ctx.study.config.steps[0], FunctionEvaluate(fn=ishigami, factors=["x1", "x2", "x3"],
@@ -97,7 +98,7 @@ def test_sobol_second_order_on_ishigami(tmp_path):
 
 
 def test_morris_finds_the_inactive_factors(tmp_path):
-    from pantocli.study import morris
+    from pantocli.steps import morris
 
     def f(X):
         z = _unit(X, 5)
@@ -115,7 +116,9 @@ def test_morris_finds_the_inactive_factors(tmp_path):
     assert t.loc["x2", "sigma"] > 0.1 and t.loc["x1", "sigma"] > 0.1
     assert t.loc["x1", "mu_lo"] <= t.loc["x1", "mu"] <= t.loc["x1", "mu_hi"]
     # the elementary effects computed here give SALib's mu and sigma
-    ee = morris.elementary_effects(out.X, f(out.X)["y"], np.array([r[0] for r in RANGES]),
+    from pantocli.study.morris import elementary_effects
+
+    ee = elementary_effects(out.X, f(out.X)["y"], np.array([r[0] for r in RANGES]),
                                    np.array([r[1] for r in RANGES]))
     assert np.allclose(ee.mean(axis=0), t.loc[[f"x{i}" for i in range(1, 6)], "mu"].to_numpy())
 
@@ -130,7 +133,7 @@ def zdt1(X: np.ndarray) -> dict[str, np.ndarray]:
 def test_nsga2_on_zdt1(tmp_path):
     from pymoo.indicators.hv import HV
 
-    from pantocli.study import nsga2
+    from pantocli.steps import nsga2
 
     steps = [{"type": "nsga2", "name": "front", "objectives": [{"response": "f1"}, {"response": "f2"}],
               "population": 60, "generations": 120, "reference_point": [1.1, 1.1]}]
@@ -159,7 +162,7 @@ def test_nsga2_needs_two_objectives_and_known_responses(tmp_path):
 
 
 def test_uncertainty_of_a_linear_function(tmp_path):
-    from pantocli.study import uncertainty
+    from pantocli.steps import uncertainty
 
     # each tolerance carries a comparable share of the spread (about 0.42, 0.38 and 0.23 of sd), so
     # a normal tolerance drawn wrongly (or dropped) moves the sd far outside the bound
@@ -184,7 +187,9 @@ def test_uncertainty_of_a_linear_function(tmp_path):
     assert abs(row["std"] - std) <= 3 * std / np.sqrt(2 * (n - 1))
     assert row["p5"] < row["p50"] < row["p95"]
     # seeded: the same samples again
-    again = uncertainty.draw(dict(zip(["x1", "x2", "x3"], x0, strict=True)), ctx.study.config.steps[0].tolerances,
+    from pantocli.study.uncertainty import draw
+
+    again = draw(dict(zip(["x1", "x2", "x3"], x0, strict=True)), ctx.study.config.steps[0].tolerances,
                              4000, "latin-hypercube", ctx.study.config.seed)
     assert np.allclose(again["x1"], out.samples["x1"])
 

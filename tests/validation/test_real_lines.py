@@ -297,10 +297,11 @@ def test_tolerance_study_draws_a_line_per_sample(tmp_path):
     """The uncertainty step's line tolerances: every sample its own line (its seed in the row, the
     results different), the same study seed the same lines, and a failed sample counted as
     failing EN 50119 in the probability (an upper bound)."""
-    from pantocli.study import uncertainty
+    from pantocli.steps import uncertainty
+    from pantocli.steps.context import StudyContext
     from pantocli.study.load import load_study
     from pantocli.study.runner import Runner
-    from pantocli.study.steps import StudyContext
+    from pantocli.study.uncertainty import en50119_risk
 
     (tmp_path / "tiny.yaml").write_text((DATA / "tiny.yaml").read_text())
     study = {"name": "tol", "base_config": "tiny.yaml", "seed": 5,
@@ -329,8 +330,8 @@ def test_tolerance_study_draws_a_line_per_sample(tmp_path):
     # a failed run counts as failing each check
     rows = [dict(r) for r in runs.to_dict("records")]
     rows[0]["status"] = "failed"
-    risk = uncertainty.en50119_risk(rows, (250.0,))
-    ok_fail = [uncertainty.en50119_risk(rows[1:], (250.0,))[i]["failures"] for i in range(2)]
+    risk = en50119_risk(rows, (250.0,))
+    ok_fail = [en50119_risk(rows[1:], (250.0,))[i]["failures"] for i in range(2)]
     assert [r["failures"] for r in risk] == [k + 1 for k in ok_fail]
     assert all(r["of_which_failed_runs"] == 1 and r["runs"] == 4 for r in risk)
 
