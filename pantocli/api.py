@@ -217,7 +217,7 @@ def _open_study(name: str | Path, out: str | Path | None = None, jobs: int | Non
             raise ConfigError(f"{steps_field}: unknown step {unknown[0]!r} (steps: {', '.join(names)})")
     target = Path(out) if out else Path(cfg.out) if cfg.out else Path("results") / "studies" / cfg.name
     check_target(target, out_field if out else f"{study.path}: out")
-    preflight(study, backend=backend, scheduler=scheduler, only=only)
+    preflight(study, lambda kind: step_type(kind).preflight, backend=backend, scheduler=scheduler, only=only)
     runner = Runner(jobs=jobs or cfg.jobs, backend=backend, scheduler=scheduler, quiet=quiet, batch=batch, log=log)
     return StudyContext(study=study, out=target, runner=runner, resume=resume, log=log or (lambda _s: None),
                         types=step_type)

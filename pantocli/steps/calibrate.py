@@ -13,8 +13,10 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from pantocli.config.yamlio import clip
 from pantocli.errors import ConfigError
 from pantocli.io.figures import save_figure
+from pantocli.io.records import read_record
 from pantocli.io.study_io import RunsTable, write_table
 from pantocli.io.writers import atomic_write, write_json
 from pantocli.plot.figures import calibration_figure
@@ -23,6 +25,7 @@ from pantocli.steps.evaluate import minimise_on_simulator
 from pantocli.study.calibrate import PINNED, TRADE_CORRELATION, WEAK, Misfit
 from pantocli.study.optimise import DESettings
 from pantocli.study.outcomes import CalibrationOutcome
+from pantocli.study.preflight import DE_STRATEGIES, corners
 from pantocli.study.responses import add_responses
 from pantocli.study.schema import CalibrateStep
 from pantocli.study.text import table as text_table
@@ -336,5 +339,22 @@ def read(folder: Path) -> CalibrationOutcome:
                               history=pd.read_csv(history) if history.is_file() else None, pieces=pieces)
 
 
+def preflight(study, step: CalibrateStep, where: str, known: dict) -> list[str]:
+    """DE's strategy, the measured record readable, the corners of the unknowns' box valid models."""
+    problems = []
+    if step.strategy not in DE_STRATEGIES:
+        problems.append(f"{where}.strategy: {clip(step.strategy)} is not a DE strategy of scipy")
+    speeds = sorted({t.speed_km_h for t in step.targets})
+    if step.measured is not None:
+        try:
+            rec = read_record((study.path.parent / step.measured.file), step.measured.speed_km_h, None,
+                              study.base.run.filter_cutoff_Hz, study.base.run.element_length_m)
+            speeds.append(rec.speed_km_h)
+        except ConfigError as exc:
+            problems += [f"{where}.measured.file: {p}" for p in exc.problems]
+    return problems + corners(study, list(step.unknowns), sorted(set(speeds)), where, "the unknowns' box")
+
+
 STEP = StepType(schema=CalibrateStep, run=run, write=write, read=read, summary=summary, marker="calibration.json",
-                plots=plots, report=report)
+                plots=plots, report=report,
+                preflight=preflight)

@@ -11,6 +11,7 @@ from pantocli.steps.design_runs import read_design, report_design, run_design, w
 from pantocli.steps.entry import StepType
 from pantocli.study import designs
 from pantocli.study.outcomes import DesignOutcome
+from pantocli.study.preflight import design_points_valid
 from pantocli.study.schema import CCDStep
 
 
@@ -43,5 +44,17 @@ def summary(outcome: DesignOutcome) -> list[str]:
             f"alpha = {i['alpha']:.4f} ({i['alpha_rule']}, {i['variant']})"]
 
 
+def preflight(study, step: CCDStep, where: str, known: dict) -> list[str]:
+    """The design can be built, and each of its points is a valid model."""
+    names = step.factors or [f.name for f in study.config.factors]
+    try:
+        coded, _ = designs.central_composite(len(names), step.alpha, step.variant, step.center_points)
+    except ValueError as exc:
+        return [f"{where}: {exc}"]
+    known.setdefault("n_runs", {})[step.folder] = len(coded)
+    return design_points_valid(study, step, names, coded, where)
+
+
 STEP = StepType(schema=CCDStep, run=run, write=write_design, read=read, summary=summary, marker="design.json",
-                report=report)
+                report=report,
+                preflight=preflight)

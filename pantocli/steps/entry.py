@@ -5,8 +5,10 @@ subclass: the ``type:`` literal, its fields, what of the study it refers to, its
 ``run(ctx, step) -> outcome`` (a frozen object; the runs it makes stream into the folder's
 ``runs.csv``, so that ``--resume`` finds them), and the outcome's ``write`` (its tables and files),
 ``read`` (the outcome back from its folder: ``--resume``, later steps, ``panto plot`` and ``panto
-report``), ``plots``, ``report`` section and console ``summary``. ``marker``: a file that only this
-type's folders hold (how ``panto plot`` knows a step folder's type).
+report``), ``plots``, ``report`` section and console ``summary``; ``preflight``: what can be
+checked before anything runs (:func:`pantocli.study.preflight.preflight` calls it). ``marker``: a
+file that this type's folders hold (how ``panto plot`` knows a step folder's type; for a type
+that draws plots, one that only its folders hold).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ class StepType:
     marker: str                                              # a file only this type's folders hold
     plots: Callable[[Any, Path], list[Path]] | None = None   # (outcome, folder) -> figure files
     report: Callable[[Any, Any, dict[str, Any]], None] | None = None   # (Report, outcome, report context)
+    preflight: Callable[[Any, Any, str, dict[str, Any]], list[str]] | None = None   # (study, step, where, known)
     simulates: bool = True                                   # runs the FE model (its manifest names the jobs)
 
     @property

@@ -153,5 +153,18 @@ def summary(outcome: FitOutcome) -> list[str]:
     return lines
 
 
+def preflight(study, step: FitRSMStep, where: str, known: dict) -> list[str]:
+    """The design has enough runs for a full quadratic in its factors."""
+    cfg = study.config
+    k = len(next((s.factors for s in cfg.steps if s.folder == step.design and s.factors), None) or cfg.factors)
+    terms = 1 + 2 * k + k * (k - 1) // 2
+    have = known.get("n_runs", {}).get(step.design)
+    if have is not None and have < terms + 1:
+        return [f"{where}.design: '{step.design}' has {have} runs; a full quadratic in {k} factors has {terms} terms "
+                f"and needs at least {terms + 1} runs (use a ccd step)"]
+    return []
+
+
 STEP = StepType(schema=FitRSMStep, run=run, write=write, read=read, summary=summary, marker="rsm.json", plots=plots,
-                report=report, simulates=False)
+                report=report, simulates=False,
+                preflight=preflight)

@@ -18,6 +18,7 @@ from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.morris import analyse, sample
 from pantocli.study.outcomes import MorrisOutcome
+from pantocli.study.preflight import global_factors_valid
 from pantocli.study.schema import MorrisStep
 from pantocli.study.text import table as text_table
 
@@ -88,5 +89,10 @@ def read(folder: Path) -> MorrisOutcome:
                          info=info)
 
 
+def preflight(study, step, where: str, known: dict) -> list[str]:
+    return global_factors_valid(study, step, step.responses, where)
+
+
 STEP = StepType(schema=MorrisStep, run=run, write=write, read=read, summary=summary, marker="morris.csv", plots=plots,
-                report=report)
+                report=report,
+                preflight=preflight)

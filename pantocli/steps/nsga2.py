@@ -18,6 +18,7 @@ from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.nsga2 import optimise
 from pantocli.study.outcomes import NSGA2Outcome
+from pantocli.study.preflight import global_factors_valid
 from pantocli.study.schema import NSGA2Step
 from pantocli.study.text import table as text_table
 
@@ -126,5 +127,11 @@ def _read_maybe_empty(path: Path) -> pd.DataFrame:
         return pd.DataFrame()
 
 
+def preflight(study, step: NSGA2Step, where: str, known: dict) -> list[str]:
+    wanted = [o.response for o in step.objectives] + [c.response for c in step.constraints]
+    return global_factors_valid(study, step, wanted, where)
+
+
 STEP = StepType(schema=NSGA2Step, run=run, write=write, read=read, summary=summary, marker="pareto.csv", plots=plots,
-                report=report)
+                report=report,
+                preflight=preflight)

@@ -21,6 +21,7 @@ from pantocli.steps.evaluate import minimise_on_simulator
 from pantocli.steps.fit_rsm import load_surfaces
 from pantocli.study.optimise import DESettings, SimulatorObjective, SurfaceObjective, minimise
 from pantocli.study.outcomes import OptimiseOutcome
+from pantocli.study.preflight import corners, de_settings_valid, response_speeds
 from pantocli.study.responses import add_responses, windows_of
 from pantocli.study.schema import OptimiseDEStep
 
@@ -156,5 +157,16 @@ def summary(outcome: OptimiseOutcome) -> list[str]:
     return lines
 
 
+def preflight(study, step: OptimiseDEStep, where: str, known: dict) -> list[str]:
+    """DE's settings, and (on the simulator) the corners of the search box valid models."""
+    names = step.factors or [f.name for f in study.config.factors]
+    problems = de_settings_valid(step, len(names), where)
+    if step.objective == "simulator":
+        speeds = response_speeds(study, [step.response] + [c.response for c in step.constraints])
+        problems += corners(study, names, speeds, where, "the search box")
+    return problems
+
+
 STEP = StepType(schema=OptimiseDEStep, run=run, write=write, read=read, summary=summary, marker="optimum.json",
-                plots=plots, report=report)
+                plots=plots, report=report,
+                preflight=preflight)

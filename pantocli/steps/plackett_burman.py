@@ -17,6 +17,7 @@ from pantocli.steps.design_runs import read_design, report_design, run_design, w
 from pantocli.steps.entry import StepType
 from pantocli.study import designs, rsm
 from pantocli.study.outcomes import DesignOutcome
+from pantocli.study.preflight import design_points_valid
 from pantocli.study.responses import outputs_of
 from pantocli.study.schema import PlackettBurmanStep
 from pantocli.study.text import table as text_table
@@ -87,5 +88,17 @@ def summary(outcome: DesignOutcome) -> list[str]:
     return lines
 
 
+def preflight(study, step: PlackettBurmanStep, where: str, known: dict) -> list[str]:
+    """The design can be built, and each of its points is a valid model."""
+    names = step.factors or [f.name for f in study.config.factors]
+    try:
+        coded = designs.plackett_burman(len(names), step.runs)
+    except ValueError as exc:
+        return [f"{where}: {exc}"]
+    known.setdefault("n_runs", {})[step.folder] = len(coded)
+    return design_points_valid(study, step, names, coded, where)
+
+
 STEP = StepType(schema=PlackettBurmanStep, run=run, write=write_design, read=read, summary=summary,
-                marker="effects.csv", plots=plots, report=report)
+                marker="effects.csv", plots=plots, report=report,
+                preflight=preflight)

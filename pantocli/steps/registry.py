@@ -27,7 +27,7 @@ from pantocli.steps import (
 )
 from pantocli.steps.context import StudyContext
 from pantocli.steps.entry import StepType
-from pantocli.study.schema import register_step_schema
+from pantocli.study.schema import register_step_schema, unregister_step_schema
 
 _REGISTRY: dict[str, StepType] = {}
 
@@ -40,8 +40,17 @@ def register(entry: StepType) -> StepType:
     return entry
 
 
+def unregister(kind: str) -> None:
+    """Forget a step type (a test's, a plugin's); the built-in types cannot be removed."""
+    if kind in _BUILT_IN:
+        raise ValueError(f"step type {kind!r} is built in")
+    _REGISTRY.pop(kind, None)
+    unregister_step_schema(kind)
+
+
 for _module in (plackett_burman, ccd, fit_rsm, optimise_de, sweep, morris, sobol, nsga2, uncertainty, calibrate):
     register(_module.STEP)
+_BUILT_IN = frozenset(_REGISTRY)
 
 
 def step_type(kind: str) -> StepType:

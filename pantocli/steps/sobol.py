@@ -17,6 +17,7 @@ from pantocli.plot.figures import sobol_figure
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.outcomes import SobolOutcome
+from pantocli.study.preflight import global_factors_valid
 from pantocli.study.schema import SobolStep
 from pantocli.study.sobol import analyse, sample
 from pantocli.study.text import table as text_table
@@ -111,5 +112,10 @@ def read(folder: Path) -> SobolOutcome:
                         second=second, info=info)
 
 
+def preflight(study, step, where: str, known: dict) -> list[str]:
+    return global_factors_valid(study, step, step.responses, where)
+
+
 STEP = StepType(schema=SobolStep, run=run, write=write, read=read, summary=summary, marker="sobol.csv", plots=plots,
-                report=report)
+                report=report,
+                preflight=preflight)

@@ -18,6 +18,7 @@ from pantocli.steps.entry import StepType
 from pantocli.study.columns import at_speed, stat_column
 from pantocli.study.outcomes import SweepOutcome
 from pantocli.study.points import PointRuns
+from pantocli.study.preflight import check_point
 from pantocli.study.schema import SweepStep
 from pantocli.study.text import table as text_table
 
@@ -104,5 +105,18 @@ def summary(outcome: SweepOutcome) -> list[str]:
     return lines
 
 
+def preflight(study, step: SweepStep, where: str, known: dict) -> list[str]:
+    """Each variant's overrides a valid model at every speed (the first failing speed named)."""
+    problems = []
+    for j, var in enumerate(step.variants):
+        for v in step.speeds_km_h:
+            err = check_point(study, dict(var.set), [v])
+            if err:
+                problems.append(f"{where}.variants[{j}] ({var.name}): at {v:g} km/h: {err}")
+                break
+    return problems
+
+
 STEP = StepType(schema=SweepStep, run=run, write=write, read=read, summary=summary, marker="sweep.csv", plots=plots,
-                report=report)
+                report=report,
+                preflight=preflight)

@@ -17,6 +17,7 @@ from pantocli.plot.figures import uncertainty_figure
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.outcomes import UncertaintyOutcome
+from pantocli.study.preflight import check_point, response_speeds
 from pantocli.study.responses import speeds_of
 from pantocli.study.schema import UncertaintyStep
 from pantocli.study.text import table as text_table
@@ -145,5 +146,23 @@ def read(folder: Path) -> UncertaintyOutcome:
                               info=json.loads(_need(folder / "uncertainty.json").read_text()))
 
 
+def preflight(study, step: UncertaintyStep, where: str, known: dict) -> list[str]:
+    """Line tolerances need one catenary; a given design is a valid model."""
+    problems = []
+    sections = getattr(study.base.catenary, "sections", None)
+    if step.line is not None and sections is not None:
+        problems.append(f"{where}.line: line tolerances draw one catenary's irregularity; the base config's "
+                        f"catenary is a line of tension sections ({', '.join(s.name for s in sections)}), "
+                        "which this step does not scatter yet: give tolerances of factors, or run it on one "
+                        "section's run file")
+    if step.objective == "simulator" and step.design.set is not None:
+        point = {study.config.factor(n).path: v for n, v in step.design.set.items()}
+        err = check_point(study, point, response_speeds(study, step.responses))
+        if err:
+            problems.append(f"{where}.design.set: not a valid model: {err}")
+    return problems
+
+
 STEP = StepType(schema=UncertaintyStep, write=write, run=run, read=read, plots=plots, report=report, marker="uncertainty.csv",
-                summary=summary)
+                summary=summary,
+                preflight=preflight)

@@ -16,25 +16,40 @@ flight. The progress bar (tqdm) shows runs done, failures and ETA on a terminal.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
 import logging
 import math
 import os
+import socket
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
+from urllib.parse import urlparse
 
+import joblib
+import joblib.externals.loky.reusable_executor as reusable
+from joblib import Parallel, delayed
 from pydantic import ValidationError
+from tqdm import tqdm
 
+from pantocli.config.loader import format_validation_error
+from pantocli.config.overrides import apply_overrides
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError, PantoError
+from pantocli.post.compare import band_powers, welch_psd
+from pantocli.post.statistics import checks, statistics, window_m
+from pantocli.simulation import ModelCache, batch_key, simulate_points
 from pantocli.study.columns import at_speed, band_column, stat_column
 from pantocli.version import __version__
+
+# dask.distributed is an optional dependency (the --backend dask extra): imported where it is used
 
 
 @dataclass(frozen=True)
@@ -49,6 +64,12 @@ class RunSpec:
     meta: dict[str, Any] = field(default_factory=dict)
     bands_Hz: tuple[tuple[float, float], ...] = ()    # PSD band powers to add to the row (calibration)
     windows_m: tuple[tuple[float, float], ...] = ()   # more windows to evaluate the statistics over (responses')
+
+    @functools.cached_property
+    def config(self) -> SimulationConfig:
+        """The base config with the overrides at the spec's speeds, validated (once: cached)."""
+        changes = {**self.overrides, "run.speeds_km_h": list(self.speeds_km_h)}
+        return SimulationConfig.model_validate(apply_overrides(self.base, changes, source="override"))
 
     @property
     def input_hash(self) -> str:
@@ -67,19 +88,18 @@ _CACHE = None   # the worker's ModelCache: catenaries and factorisations it has 
 def _worker_cache():
     global _CACHE
     if _CACHE is None:
-        from pantocli.simulation import ModelCache
-
         _CACHE = ModelCache()
     return _CACHE
 
 
 def _validated(spec: RunSpec) -> SimulationConfig:
-    return SimulationConfig.model_validate(spec.base).updated({**spec.overrides, "run.speeds_km_h": list(spec.speeds_km_h)})
+    """The spec's config, validated once: planning its batch and running it share it (it travels
+    to the worker with the spec); a spec whose config is not valid raises each time."""
+    return spec.config
 
 
 def _failure_message(exc: BaseException) -> str:
     if isinstance(exc, ValidationError):  # a design point outside what the model allows
-        from pantocli.config.loader import format_validation_error
 
         return "; ".join(line.removeprefix("overrides: ")
                          for line in format_validation_error(exc, "overrides", SimulationConfig))
@@ -100,7 +120,6 @@ def _watch_parent(parent_pid: int) -> None:
     if _WATCHING or os.getpid() == parent_pid:
         return
     _WATCHING = True
-    import threading
 
     def watch() -> None:
         while True:
@@ -116,7 +135,6 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
     """Run specs; never raises (a failure is a row). Their (config, speed) points that share a
     mesh and time step (at any speeds) go through the fast solver as the lanes of one batch (at most
     ``max_batch`` lanes; 1: one run at a time); a failed lane fails its row only."""
-    from pantocli.simulation import simulate_points
 
     if parent_pid is not None:
         _watch_parent(parent_pid)
@@ -138,8 +156,6 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
             points.setdefault(spec.solver, []).append((cfg, float(v)))
             owner.setdefault(spec.solver, []).append(k)
     walls = [0.0] * len(specs)
-    from pantocli.post.compare import band_powers, welch_psd
-    from pantocli.post.statistics import checks, statistics, window_m
 
     for solver, pts in points.items():
         outcomes = simulate_points(pts, solver=solver, cache=_worker_cache(), max_batch=max_batch)
@@ -229,7 +245,6 @@ def _spec_key(spec: RunSpec) -> Any:
     """The batch key of a spec's design points, from its resolved config (None: not valid, the
     run fails on its own)."""
     try:
-        from pantocli.simulation import batch_key
 
         cfg = _validated(spec)
     except Exception:
@@ -240,8 +255,6 @@ def _spec_key(spec: RunSpec) -> Any:
 def check_scheduler(address: str | None, timeout_s: float = 3.0) -> None:
     """Refuse ``--backend dask`` without an installed Dask or a reachable scheduler, before a study
     writes anything."""
-    import socket
-    from urllib.parse import urlparse
 
     try:
         import dask.distributed  # noqa: F401
@@ -262,10 +275,6 @@ def check_scheduler(address: str | None, timeout_s: float = 3.0) -> None:
 def stop_workers() -> None:
     """Stop the worker processes now (on an interrupt or a termination signal), instead of
     leaving them to finish their batches and idle out."""
-    try:
-        import joblib.externals.loky.reusable_executor as reusable
-    except ImportError:
-        return
     executor = getattr(reusable, "_executor", None)
     if executor is not None:
         executor.shutdown(wait=False, kill_workers=True)
@@ -304,8 +313,6 @@ class Runner:
 
     def _local_batches(self, batches: list[list[RunSpec]]) -> Iterable[list[dict[str, Any]]]:
         """Batches on local worker processes (loky); each worker exits when the study is gone."""
-        import joblib
-        from joblib import Parallel, delayed
 
         with joblib.parallel_config(backend="loky", inner_max_num_threads=1):
             if self.n_jobs == 1:
@@ -375,7 +382,6 @@ class Runner:
     def run(self, specs: list[RunSpec], on_result: Callable[[list[dict[str, Any]]], None] | None = None,
             label: str = "runs") -> list[dict[str, Any]]:
         """Run every spec; rows come back in the order of ``specs``."""
-        from tqdm import tqdm
 
         rows: dict[str, dict[str, Any]] = {}
         if not specs:
@@ -416,8 +422,6 @@ class Runner:
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> list[Any]:
         """A map-like callable (for scipy's ``workers=``): ``fn`` over ``items`` in parallel, in order."""
-        import joblib
-        from joblib import Parallel, delayed
 
         items = list(items)
         if self.backend == "dask":

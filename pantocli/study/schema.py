@@ -657,6 +657,13 @@ def register_step_schema(cls: type[StepSchema]) -> str:
     return tag
 
 
+def unregister_step_schema(kind: str) -> None:
+    """Forget a step type (a test's, a plugin's); study files may no longer name it."""
+    STEP_SCHEMAS.pop(kind, None)
+    StudyConfig.model_fields["steps"].annotation = _steps_annotation()
+    StudyConfig.model_rebuild(force=True)
+
+
 def step_schema(kind: str) -> type[StepSchema] | None:
     return STEP_SCHEMAS.get(kind)
 
