@@ -11,6 +11,7 @@ nav:
   - Commands and step types: commands.md
   - Config reference: config.md
   - Python API: api.md
+  - Writing a step type: steps.md
 hooks:
   - docs/hooks.py
 plugins:

@@ -17,6 +17,7 @@ file and field (a :class:`~pantocli.errors.ConfigError` for bad input, a
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +28,8 @@ import pandas as pd
 from pantocli.config.loader import load_config as _load_config
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError, StudyError
+from pantocli.io.folders import check_target, is_ours, locked, result_folder, write_marker
+from pantocli.io.results import support_uplift_frame, time_history_frame, write_simulation
 from pantocli.simulation import SimulationOutcome, SpeedOutcome
 from pantocli.simulation import simulate as _simulate
 
@@ -90,26 +93,23 @@ class Simulation:
         """The time history at one speed (the only one, by default): the columns of
         ``time_history.csv`` (time, position, contact force raw and filtered, head displacement,
         lateral position; on a line of tension sections each wire's force and height)."""
-        from pantocli.io.results import time_history_frame
 
         return pd.DataFrame(time_history_frame(self.outcome, self._speed(speed_km_h)))
 
     def support_uplift(self, speed_km_h: float | None = None) -> pd.DataFrame:
         """The contact wire's rise at every steady arm [mm] against time: ``support_uplift.csv``."""
-        from pantocli.io.results import support_uplift_frame
 
         return pd.DataFrame(support_uplift_frame(self._speed(speed_km_h)))
 
     def write(self, out: str | Path, plots: bool = False) -> list[Path]:
         """Write ``panto simulate``'s result folder (time histories, summary.json; with ``plots``
         the figures) to ``out``, staged and swapped in whole as the command does."""
-        from pantocli.io.folders import result_folder
-        from pantocli.io.results import write_simulation
 
         with result_folder(Path(out), {"kind": "simulation", "config_file": None, "name": self.config.name},
                            "out") as stage:
             files = write_simulation(self.outcome, stage, None)
             if plots:
+                # deferred: matplotlib loads only when figures are asked for
                 from pantocli.plot.folder import simulation_plots
 
                 files += simulation_plots(stage)
@@ -172,6 +172,7 @@ def run_study(path: str | Path, steps: Iterable[str] | None = None, jobs: int | 
     dict[str, StepResult]
         The outcomes by step name, in the order they ran.
     """
+    # deferred: the study stack loads with the first study, not with simulate
     from pantocli.steps.registry import run_step
 
     wanted = list(steps) if steps is not None else None
@@ -201,7 +202,7 @@ def _open_study(name: str | Path, out: str | Path | None = None, jobs: int | Non
     names to run (checked against the study's); ``out_field``/``steps_field``: how an error
     names the output folder and the step list (the command line's option or the API's
     argument)."""
-    from pantocli.io.folders import check_target
+    # deferred: the study stack (step types, SALib, pymoo, matplotlib) loads with the first study, not with simulate
     from pantocli.steps.context import StudyContext
     from pantocli.steps.registry import step_type
     from pantocli.study.load import load_study
@@ -225,9 +226,6 @@ def _open_study(name: str | Path, out: str | Path | None = None, jobs: int | Non
 
 def _held_folder(ctx):
     """Hold the study's output folder for this run (one writer at a time) and mark it as ours."""
-    import contextlib
-
-    from pantocli.io.folders import is_ours, locked, write_marker
 
     @contextlib.contextmanager
     def hold():

@@ -1,5 +1,10 @@
 """The `panto` command line. The only module that imports click; it turns errors into one-line
-messages and exit codes (2: bad input, 1: a failed run or check), tracebacks only under --debug."""
+messages and exit codes (2: bad input, 1: a failed run or check), tracebacks only under --debug.
+
+Each command imports what it uses inside its own function (deferred: start-up time): `panto
+--help` loads none of them and `panto simulate` only the model, the solver and the writers, not
+pandas' study stack, matplotlib, SALib, pymoo or Dask (`benchmarks/bench_startup.py` measures it).
+"""
 
 from __future__ import annotations
 

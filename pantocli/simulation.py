@@ -79,10 +79,12 @@ class SimulationOutcome:
 
 def _solver(name: str):
     if name == "fast":
+        # deferred: numba and the compiled kernels load only for the fast solver
         from pantocli.solve.fast import simulate_fast
 
         return simulate_fast
     if name == "reference":
+        # deferred: the reference solver loads only when it is asked for
         from pantocli.solve.reference import simulate_reference
 
         return simulate_reference
@@ -219,6 +221,7 @@ def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = 
             cfg, v = points[i]
             out[i] = evaluate(cfg, v, res, built_s[i] + time.perf_counter() - t0, t1 - t0)
         return out  # type: ignore[return-value]
+    # deferred: numba and the compiled kernels load only for the fast solver
     from pantocli.solve.fast import simulate_batch
 
     groups: dict[tuple, list[int]] = {}

@@ -8,6 +8,7 @@ Rows are numbered as a spreadsheet shows them: the header is row 1, the first da
 from __future__ import annotations
 
 import io
+import json
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,7 @@ def read_csv(path: Path | str, what: str, required: list[str], numeric: list[str
              min_rows: int = 1, comment: str | None = "#"):
     """A DataFrame of a CSV file with the ``required`` columns; the ``numeric`` columns (default:
     the required ones) must hold numbers in every row (an empty cell is an error too)."""
+    # deferred: pandas stays off the start-up of `panto simulate` (configs load before any table)
     import pandas as pd
 
     text = read_csv_text(path, what)
@@ -78,8 +80,6 @@ def read_csv(path: Path | str, what: str, required: list[str], numeric: list[str
 
 def read_json_file(path: Path | str, what: str):
     """A JSON file this tool wrote (design.json, rsm.json, ...), or a clear error."""
-    import json
-
     text = read_csv_text(path, what)
     try:
         return json.loads(text)

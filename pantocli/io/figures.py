@@ -18,6 +18,7 @@ def figure_bytes(fig, fmt: str = "png") -> bytes:
 
 def save_figure(fig, stem: Path, formats: tuple[str, ...] = FORMATS) -> list[Path]:
     """Save ``fig`` as stem.png and stem.svg; closes it."""
+    # deferred: matplotlib loads only when a figure is saved
     import matplotlib.pyplot as plt
 
     out = []

@@ -9,6 +9,7 @@ import io
 import re
 
 import numpy as np
+import pandas as pd
 
 from pantocli.config.tables import read_csv, read_csv_text
 from pantocli.errors import ConfigError
@@ -39,7 +40,6 @@ def read_record(path, speed_km_h: float | None, sampling_Hz: float | None, cutof
     file, the column and the row. A record with both time and position keeps its positions (a
     speed that varied does not shift the window), and is refused where the two disagree by more
     than ``element_length_m`` at the record's speed."""
-    import pandas as pd
 
     text = read_csv_text(path, "measured record")
     head = _header(text)

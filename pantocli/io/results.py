@@ -6,6 +6,8 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from pantocli.io.writers import sha256_file, versions, write_csv, write_json
 from pantocli.simulation import SimulationOutcome, SpeedOutcome, stagger_m
 
@@ -106,7 +108,7 @@ def write_simulation(outcome: SimulationOutcome, out_dir: Path | str, config_pat
 def write_comparison(cmp, out_dir: Path) -> list[Path]:
     """comparison.csv, comparison.json, psd.csv and aligned.csv of a record (its plot:
     :func:`pantocli.plot.figures.comparison_figure`, drawn by the caller)."""
-    import numpy as np
+    # deferred: pandas stays off the start-up of `panto simulate` (only a comparison needs it)
     import pandas as pd
 
     out_dir = Path(out_dir)

@@ -11,6 +11,8 @@ from typing import Any
 
 import matplotlib
 
+from pantocli.study.rsm import ResponseSurface
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
@@ -112,7 +114,6 @@ def pareto_figure(effects: pd.DataFrame, response: str) -> Figure:
 
 
 def _predict(model: dict[str, Any], x: np.ndarray) -> np.ndarray:
-    from pantocli.study.rsm import ResponseSurface
 
     return ResponseSurface.from_dict(model).predict(x)
 

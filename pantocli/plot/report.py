@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
@@ -88,7 +89,6 @@ class Report:
         if reuse is not None and _fresh(reuse):
             png = reuse.read_bytes()
         else:
-            import matplotlib.pyplot as plt
 
             fig = make()
             png = figure_bytes(fig, "png")

@@ -29,9 +29,12 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import minimize_scalar
+from scipy.signal import welch
 
 from pantocli.errors import ConfigError
 from pantocli.post.filters import butter_sos, sosfiltfilt
+from pantocli.post.statistics import WINDOW_TOL_M, window_m
 
 MAX_GAP_S = 0.1          # gaps up to this long are bridged for the filter (and never counted)
 GRID_M = 0.05            # the grid on which the record is slid along the model
@@ -92,7 +95,6 @@ def align(model_x: NDArray, model_f: NDArray, rec_x: NDArray, rec_f: NDArray, sp
     A search on a lattice of ``GRID_M`` (both signals interpolated onto it), then the maximum of the
     correlation of the record's own samples with the model interpolated at their shifted positions,
     within one lattice step (bounded Brent search to 1e-6 m)."""
-    from scipy.optimize import minimize_scalar
 
     ok = np.isfinite(rec_f)
     xr, yr = rec_x[ok], rec_f[ok] - np.mean(rec_f[ok])
@@ -134,7 +136,6 @@ def align(model_x: NDArray, model_f: NDArray, rec_x: NDArray, rec_f: NDArray, sp
 def stats_of(pos: NDArray, raw: NDArray, filt: NDArray, valid: NDArray, a: float, b: float,
              uplift_max_mm: float = float("nan")) -> dict[str, float]:
     """The window's statistics as :func:`pantocli.post.statistics.statistics` computes them."""
-    from pantocli.post.statistics import WINDOW_TOL_M
 
     inside = (pos >= a - WINDOW_TOL_M) & (pos <= b + WINDOW_TOL_M) & valid & np.isfinite(filt)
     fw, rw = filt[inside], raw[inside]
@@ -150,7 +151,6 @@ def stats_of(pos: NDArray, raw: NDArray, filt: NDArray, valid: NDArray, a: float
 def welch_psd(x: NDArray, fs: float) -> tuple[NDArray, NDArray]:
     """Welch's PSD with segments of half the record (Hann, half overlap: three averages), which
     keeps a resolution of about 2 fs / n for the short windows of a contact-force evaluation."""
-    from scipy.signal import welch
 
     n = max(8, (len(x) // 2) & ~1)
     return welch(x - np.mean(x), fs=fs, nperseg=min(n, len(x)))
@@ -213,7 +213,6 @@ def compare(config, outcome, rec: Record, tolerances: dict[str, tuple[float, str
     """The record against the simulated speed ``outcome`` (a SpeedOutcome of ``config``).
     ``tolerances``: per statistic ``(value, "percent")`` (relative) or ``(value, "abs")`` (in the
     statistic's unit)."""
-    from pantocli.post.statistics import window_m
 
     res = outcome.result
     a, b = window_m(config)

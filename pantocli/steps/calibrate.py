@@ -6,6 +6,7 @@ and how well the measurement pins each down (the method: :mod:`pantocli.study.ca
 from __future__ import annotations
 
 import json
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,8 @@ from pantocli.io.records import read_record
 from pantocli.io.study_io import RunsTable, write_table
 from pantocli.io.writers import atomic_write, write_json
 from pantocli.plot.figures import calibration_figure
+from pantocli.post.compare import band_powers, compare, welch_psd
+from pantocli.simulation import simulate
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import minimise_on_simulator
 from pantocli.study.calibrate import PINNED, TRADE_CORRELATION, WEAK, Misfit
@@ -27,7 +30,7 @@ from pantocli.study.optimise import DESettings
 from pantocli.study.outcomes import CalibrationOutcome
 from pantocli.study.preflight import DE_STRATEGIES, corners
 from pantocli.study.responses import add_responses
-from pantocli.study.schema import CalibrateStep
+from pantocli.study.schema import CalibrateStep, Target
 from pantocli.study.text import table as text_table
 
 
@@ -39,10 +42,6 @@ def _need(path: Path) -> Path:
 
 def targets_from_record(ctx, step) -> list[Any]:
     """Targets from a measured record: compare's statistics (and band powers) of the record."""
-    from pantocli.io.records import read_record
-    from pantocli.post.compare import band_powers, compare, welch_psd
-    from pantocli.simulation import simulate
-    from pantocli.study.schema import Target
 
     m = step.measured
     path = (ctx.study.path.parent / m.file).resolve()
@@ -124,6 +123,8 @@ def _crossings(ctx, obj: Misfit, table, x, lo, hi, names: list[str], profiles: l
             keys.append((j, side, xv[j]))
         known = table.known_hashes()
         todo = [sp for sp in specs if sp.input_hash not in known]
+        for sp in todo:     # rows in the order asked, whichever worker ends first
+            table.order.setdefault(sp.run_id, len(table.order))
         ctx.runner.run(todo, on_result=lambda rows: table.add([add_responses(r, []) for r in rows]), label="crossings")
         by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
         ctx.failures += sum(by_hash[sp.input_hash].get("status") != "ok" for sp in todo)
@@ -243,6 +244,8 @@ def _profiles(ctx, obj: Misfit, table, x, lo, hi, points: int, names: list[str])
             where.append(j)
     known = table.known_hashes()
     todo = [s for s in specs if s.input_hash not in known]
+    for sp in todo:     # rows in the order asked, whichever worker ends first
+        table.order.setdefault(sp.run_id, len(table.order))
     ctx.runner.run(todo, on_result=lambda rows: table.add([add_responses(r, []) for r in rows]), label="profiles")
     by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
     ctx.failures += sum(by_hash[s.input_hash].get("status") != "ok" for s in todo)
@@ -260,7 +263,6 @@ def calibrated_pieces(ctx, best: dict[str, float], targets, step, info: dict[str
     """The catenary and/or pantograph with the calibrated values, labelled, as YAML-ready data; the
     header says what was fitted to what, how well, and each value's verdict (the step writes it:
     a shipped calibrated file is this file as written)."""
-    import textwrap
 
     cfg = ctx.study.config
     changed = ctx.study.base.updated({cfg.factor(n).path: v for n, v in best.items()})

@@ -14,6 +14,7 @@ from pantocli.config.loader import format_validation_error, load_config, read_ya
 from pantocli.config.overrides import apply_overrides, get_path
 from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError
+from pantocli.resources import study_file
 from pantocli.study.schema import STEP_SCHEMAS, StudyConfig
 
 
@@ -31,7 +32,6 @@ class Study:
 
 def resolve_study_path(name: str | Path) -> Path:
     """A study file: a path, or a name in ./studies or the shipped studies (pantocli.resources)."""
-    from pantocli.resources import study_file
 
     return study_file(str(name))
 

@@ -36,6 +36,7 @@ def elementary_effects(X: NDArray, Y: NDArray, lo: NDArray, hi: NDArray) -> NDAr
 def analyse(names: list[str], lo: NDArray, hi: NDArray, X: NDArray, Y: dict[str, NDArray], levels: int,
             resamples: int, conf_level: float, seed: int) -> pd.DataFrame:
     """mu, mu*, sigma with intervals for every output (SALib, plus a bootstrap of mu and sigma)."""
+    # deferred: SALib (about 1 s to import) loads only when the method runs
     from SALib.analyze import morris as salib_morris
 
     problem = {"num_vars": len(names), "names": names, "bounds": [[float(a), float(b)] for a, b in zip(lo, hi)]}
@@ -63,6 +64,7 @@ def analyse(names: list[str], lo: NDArray, hi: NDArray, X: NDArray, Y: dict[str,
 
 
 def sample(names: list[str], lo: NDArray, hi: NDArray, step, seed: int) -> NDArray:
+    # deferred: SALib (about 1 s to import) loads only when the method runs
     from SALib.sample import morris as salib_morris
 
     problem = {"num_vars": len(names), "names": names, "bounds": [[float(a), float(b)] for a, b in zip(lo, hi)]}

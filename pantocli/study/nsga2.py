@@ -34,6 +34,7 @@ def optimise(evaluate, names: list[str], lo: NDArray, hi: NDArray, objectives: l
              constraints: list[tuple[str, float | None, float | None]], population: int, generations: int,
              seed: int, reference_point: list[float] | None = None, label: str = "nsga2") -> dict[str, Any]:
     """Run NSGA-II; objectives (output, minimise), constraints (output, min, max). Returns the tables."""
+    # deferred: pymoo (about 1 s to import) loads only when the method runs
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.callback import Callback
     from pymoo.core.problem import Problem

@@ -257,6 +257,7 @@ def check_scheduler(address: str | None, timeout_s: float = 3.0) -> None:
     writes anything."""
 
     try:
+        # deferred: Dask is an optional extra (the --backend dask cluster)
         import dask.distributed  # noqa: F401
     except ImportError:
         raise ConfigError("--backend dask needs the optional extra: pip install 'pantocli[dask]'") from None
@@ -331,6 +332,7 @@ class Runner:
         on. A scheduler that stays out of reach for ``scheduler_timeout_s`` ends the study with a
         :class:`PantoError`.
         """
+        # deferred: Dask is an optional extra (the --backend dask cluster)
         from dask.distributed import Client, wait
         from distributed.client import FutureCancelledError, FuturesCancelledError
         from distributed.scheduler import KilledWorker
@@ -425,6 +427,7 @@ class Runner:
 
         items = list(items)
         if self.backend == "dask":
+            # deferred: Dask is an optional extra
             from dask.distributed import Client
 
             with Client(self.scheduler, timeout=f"{self.scheduler_timeout_s}s", set_as_default=False) as client:

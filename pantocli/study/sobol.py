@@ -21,6 +21,7 @@ def problem_of(names: list[str], lo, hi) -> dict:
 
 
 def sample(names, lo, hi, n: int, second_order: bool, seed: int) -> NDArray:
+    # deferred: SALib (about 1 s to import) loads only when the method runs
     from SALib.sample import sobol as salib_sobol
 
     return salib_sobol.sample(problem_of(names, lo, hi), n, calc_second_order=second_order, scramble=True, seed=seed)
@@ -28,6 +29,7 @@ def sample(names, lo, hi, n: int, second_order: bool, seed: int) -> NDArray:
 
 def analyse(names, lo, hi, Y: dict[str, NDArray], second_order: bool, resamples: int, conf_level: float,
             seed: int) -> tuple[pd.DataFrame, pd.DataFrame | None]:
+    # deferred: SALib (about 1 s to import) loads only when the method runs
     from SALib.analyze import sobol as salib_sobol
 
     rows, pairs = [], []

@@ -26,6 +26,9 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy import stats
 
+from pantocli.post.statistics import EN50119_MAX_N
+from pantocli.study.columns import stat_column
+
 NORMAL_CUT = (float(stats.norm.cdf(-4.0)), float(stats.norm.cdf(4.0)))
 
 
@@ -94,8 +97,6 @@ def summarise(values: dict[str, NDArray], ok: NDArray) -> pd.DataFrame:
 
 def en50119_risk(rows: list[dict[str, Any]] | None, speeds: tuple[float, ...]) -> list[dict[str, Any]]:
     """The probability of failing each EN 50119 check at each speed, from the runs' rows."""
-    from pantocli.post.statistics import EN50119_MAX_N
-    from pantocli.study.columns import stat_column
 
     if not rows:
         return []

@@ -22,5 +22,6 @@ def test_the_docs_have_examples():
 @pytest.mark.parametrize(("page", "k", "code"), EXAMPLES, ids=[f"{p}-{k}" for p, k, _ in EXAMPLES])
 def test_docs_example_runs(page, k, code, monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
-    exec(compile(code, f"docs/{page}, example {k + 1}", "exec"), {"__name__": "__docs__"})
+    # compiled as a script of its own (not under this file's `from __future__ import annotations`)
+    exec(compile(code, f"docs/{page}, example {k + 1}", "exec", dont_inherit=True), {"__name__": "__docs__"})
     assert capsys.readouterr().out.strip() or "assert" in code     # it showed or checked something
