@@ -23,13 +23,13 @@ from pantocli.io.writers import atomic_write, write_json
 from pantocli.plot.figures import calibration_figure
 from pantocli.post.compare import band_powers, compare, welch_psd
 from pantocli.simulation import simulate
+from pantocli.steps.context import record_runs
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import minimise_on_simulator
 from pantocli.study.calibrate import PINNED, TRADE_CORRELATION, WEAK, Misfit
 from pantocli.study.optimise import DESettings
 from pantocli.study.outcomes import CalibrationOutcome
 from pantocli.study.preflight import DE_STRATEGIES, corners
-from pantocli.study.responses import add_responses
 from pantocli.study.schema import CalibrateStep, Target
 from pantocli.study.text import table as text_table
 
@@ -121,12 +121,7 @@ def _crossings(ctx, obj: Misfit, table, x, lo, hi, names: list[str], profiles: l
             xv[j] = 0.5 * (vin + vout)
             specs.append(obj.spec(xv, f"crossing-{names[j]}-{'low' if side == 0 else 'high'}-{rnd + 1}"))
             keys.append((j, side, xv[j]))
-        known = table.known_hashes()
-        todo = [sp for sp in specs if sp.input_hash not in known]
-        for sp in todo:     # rows in the order asked, whichever worker ends first
-            table.order.setdefault(sp.run_id, len(table.order))
-        ctx.runner.run(todo, on_result=lambda rows: table.add([add_responses(r, []) for r in rows]), label="crossings")
-        by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
+        todo, by_hash = record_runs(ctx.runner, table, specs, [], "crossings")
         ctx.failures += sum(by_hash[sp.input_hash].get("status") != "ok" for sp in todo)
         for sp, (j, side, v) in zip(specs, keys, strict=True):
             w = obj.worst(by_hash[sp.input_hash])
@@ -242,12 +237,7 @@ def _profiles(ctx, obj: Misfit, table, x, lo, hi, points: int, names: list[str])
             xv[j] = v
             specs.append(obj.spec(xv, f"profile-{names[j]}-{len(specs) + 1:03d}"))
             where.append(j)
-    known = table.known_hashes()
-    todo = [s for s in specs if s.input_hash not in known]
-    for sp in todo:     # rows in the order asked, whichever worker ends first
-        table.order.setdefault(sp.run_id, len(table.order))
-    ctx.runner.run(todo, on_result=lambda rows: table.add([add_responses(r, []) for r in rows]), label="profiles")
-    by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
+    todo, by_hash = record_runs(ctx.runner, table, specs, [], "profiles")
     ctx.failures += sum(by_hash[s.input_hash].get("status") != "ok" for s in todo)
     best_worst = obj.worst(by_hash.get(obj.spec(np.asarray(x, dtype=float), "best").input_hash, {}))
     out = []

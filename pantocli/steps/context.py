@@ -3,8 +3,9 @@
 :class:`StudyContext` is what a step's ``run`` gets besides its schema: the loaded study, its
 output folder, the runner, ``--resume``, the log, the count of failed runs, and the outcomes of
 earlier steps (``ctx.outcome(name)``: in memory when this run made it, else read back from its
-folder through its type's reader). :func:`run_specs` runs a step's specs, streaming each batch's
-rows into the step's ``runs.csv`` and skipping (with ``--resume``) those already recorded there.
+folder through its type's reader). :func:`record_runs` is the one way a step drives runs:
+through the runner, each batch's rows streaming into a ``runs.csv``, those already recorded there
+(``--resume``) skipped; :func:`run_specs` is a step's own table of runs on top of it.
 """
 
 from __future__ import annotations
@@ -81,17 +82,33 @@ class StudyContext:
         return PointRuns.of(self.study, names, responses, fixed)
 
 
-def run_specs(ctx: StudyContext, folder: Path, specs: list[RunSpec], responses: list[Response],
-              label: str) -> pd.DataFrame:
-    """Run the specs not yet recorded (with --resume), streaming each row into runs.csv."""
-    table = RunsTable(folder / "runs.csv", [s.run_id for s in specs], ctx.resume)
+def record_runs(runner: Runner, table: RunsTable, specs: list[RunSpec], responses: list[Response], label: str,
+                log: Callable[[str], None] | None = None) -> tuple[list[RunSpec], dict[str, dict[str, Any]]]:
+    """The one way a step drives its runs: the specs not yet recorded in ``table`` (by input hash:
+    ``--resume``, or DE asking again for a point) go through the runner, each batch's rows (with
+    the responses) streaming into the table; rows keep the order the specs were asked in, whichever
+    worker ends first. Returns the specs run and every recorded row by input hash. ``log``: told how
+    many were recorded already, when some were."""
+    for s in specs:
+        table.order.setdefault(s.run_id, len(table.order))
     known = table.known_hashes()
     todo = [s for s in specs if s.input_hash not in known]
-    for rid in [r for r, row in table.rows.items() if row["input_hash"] not in {s.input_hash for s in specs}]:
+    if log is not None and len(todo) < len(specs):
+        log(f"{label}: {len(specs) - len(todo)} of {len(specs)} runs already recorded, {len(todo)} to run")
+    runner.run(todo, on_result=lambda rows: table.add([add_responses(r, responses) for r in rows]), label=label)
+    return todo, {str(r["input_hash"]): r for r in table.rows.values()}
+
+
+def run_specs(ctx: StudyContext, folder: Path, specs: list[RunSpec], responses: list[Response],
+              label: str) -> pd.DataFrame:
+    """A step's own table of runs (``runs.csv``, in the specs' order): those not yet recorded (with
+    --resume) are run; rows recorded with other inputs are dropped and run again; a failed run is
+    counted in the study's failures and logged."""
+    table = RunsTable(folder / "runs.csv", [s.run_id for s in specs], ctx.resume)
+    wanted = {s.input_hash for s in specs}
+    for rid in [r for r, row in table.rows.items() if row["input_hash"] not in wanted]:
         table.rows.pop(rid)          # recorded with other inputs: rerun
-    if ctx.resume and len(todo) < len(specs):
-        ctx.log(f"{label}: {len(specs) - len(todo)} of {len(specs)} runs already recorded, {len(todo)} to run")
-    ctx.runner.run(todo, on_result=lambda rows: table.add([add_responses(r, responses) for r in rows]), label=label)
+    record_runs(ctx.runner, table, specs, responses, label, ctx.log if ctx.resume else None)
     table.write()
     df = table.frame()
     failed = df[df["status"] != "ok"] if len(df) else df

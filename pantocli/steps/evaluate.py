@@ -10,7 +10,7 @@ import numpy as np
 
 from pantocli.errors import ConfigError, StudyError
 from pantocli.io.study_io import RunsTable
-from pantocli.steps.context import StudyContext
+from pantocli.steps.context import StudyContext, record_runs
 from pantocli.study.evaluate import Evaluate, Evaluation, SurfaceEvaluate
 from pantocli.study.optimise import DESettings, minimise
 from pantocli.study.points import PointRuns
@@ -51,15 +51,8 @@ class SimulatorEvaluate(Evaluate):
 
     def __call__(self, X, label="points", extra=None, meta=None):
         specs = self.specs(X, extra, meta)
-        for s in specs:
-            self.table.order.setdefault(s.run_id, len(self.table.order))
-        known = {str(r["input_hash"]): r for r in self.table.rows.values()}
-        todo = [s for s in specs if s.input_hash not in known]
-        if self.ctx.resume and len(todo) < len(specs):
-            self.ctx.log(f"{label}: {len(specs) - len(todo)} of {len(specs)} runs already recorded")
-        self.ctx.runner.run(todo, on_result=lambda rows: self.table.add([add_responses(r, self.responses)
-                                                                        for r in rows]), label=label)
-        by_hash = {str(r["input_hash"]): r for r in self.table.rows.values()}
+        _, by_hash = record_runs(self.ctx.runner, self.table, specs, self.responses, label,
+                                 self.ctx.log if self.ctx.resume else None)
         rows = [dict(by_hash[s.input_hash]) for s in specs]
         for r in rows:
             add_responses(r, self.responses)
@@ -103,16 +96,9 @@ class SimulatorMap:
         for x in xs:
             self.counter += 1
             specs.append(self.objective.spec(np.asarray(x), f"de-{self.counter:05d}"))
-        for s in specs:
-            self.table.order.setdefault(s.run_id, len(self.table.order))
         # with --resume, rows recorded by an earlier (killed) run with the same inputs are reused:
         # the same seed asks for the same trial vectors in the same order
-        known = {str(r["input_hash"]): r for r in self.table.rows.values()}
-        todo = [s for s in specs if s.input_hash not in known]
-        self.runner.run(todo, on_result=lambda rows: self.table.add([add_responses(r, list(self.objective.responses))
-                                                                    for r in rows]),
-                        label="de generation")
-        by_hash = {str(r["input_hash"]): r for r in self.table.rows.values()}
+        _, by_hash = record_runs(self.runner, self.table, specs, list(self.objective.responses), "de generation")
         self.failed += sum(by_hash[s.input_hash].get("status") != "ok" for s in specs)
         return [self.objective.from_row(dict(by_hash[s.input_hash])) for s in specs]
 

@@ -15,14 +15,14 @@ from pantocli.io.figures import save_figure
 from pantocli.io.study_io import RunsTable, read_json, write_table
 from pantocli.io.writers import write_json
 from pantocli.plot import figures
-from pantocli.steps.context import StudyContext, run_specs
+from pantocli.steps.context import StudyContext, record_runs, run_specs
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import minimise_on_simulator
 from pantocli.steps.fit_rsm import load_surfaces
 from pantocli.study.optimise import DESettings, SimulatorObjective, SurfaceObjective, minimise
 from pantocli.study.outcomes import OptimiseOutcome
 from pantocli.study.preflight import corners, de_settings_valid, response_speeds
-from pantocli.study.responses import add_responses, windows_of
+from pantocli.study.responses import windows_of
 from pantocli.study.schema import OptimiseDEStep
 
 
@@ -93,10 +93,7 @@ def run(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | None = Non
     if step.objective == "simulator":
         # the optimum is a simulated point already; simulate the original beside it
         orig = checks.spec("original", original)
-        if orig.input_hash not in table.known_hashes():
-            ctx.runner.run([orig], on_result=lambda rows: table.add([add_responses(r, responses) for r in rows]),
-                           label=f"{step.folder} original")
-        by_hash = {str(r["input_hash"]): r for r in table.rows.values()}
+        _, by_hash = record_runs(ctx.runner, table, [orig], responses, f"{step.folder} original")
         best = by_hash.get(sim.spec(res.x, "best").input_hash, {})
         first = by_hash.get(orig.input_hash, {})
         ver = [{"response": r.name, "original_simulated": first.get(r.name, float("nan")),
