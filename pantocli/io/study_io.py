@@ -12,6 +12,7 @@ from typing import Any
 
 import pandas as pd
 
+from pantocli.errors import ConfigError
 from pantocli.io.writers import versions, write_csv, write_json
 
 
@@ -84,6 +85,18 @@ class RunsTable:
 def write_table(path: Path, rows: list[dict[str, Any]] | pd.DataFrame) -> Path:
     df = rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows)
     return write_csv(path, df)
+
+
+def need_file(path: Path) -> Path:
+    """``path``, or a clear error that a step's file is missing (its step has not run)."""
+    if not path.is_file():
+        raise ConfigError(f"{path}: missing (run the step first)")
+    return path
+
+
+def write_points(folder: Path, X, factors: list[str], name: str = "design.csv") -> Path:
+    """A step's points (one row each, a column per factor)."""
+    return write_table(folder / name, pd.DataFrame(X, columns=factors))
 
 
 def read_json(path: Path) -> Any:

@@ -18,7 +18,7 @@ from pantocli.config.yamlio import clip
 from pantocli.errors import ConfigError
 from pantocli.io.figures import save_figure
 from pantocli.io.records import read_record
-from pantocli.io.study_io import RunsTable, write_table
+from pantocli.io.study_io import RunsTable, need_file, write_table
 from pantocli.io.writers import atomic_write, write_json
 from pantocli.plot.figures import calibration_figure
 from pantocli.post.compare import band_powers, compare, welch_psd
@@ -32,12 +32,6 @@ from pantocli.study.outcomes import CalibrationOutcome
 from pantocli.study.preflight import DE_STRATEGIES, corners
 from pantocli.study.schema import CalibrateStep, Target
 from pantocli.study.text import table as text_table
-
-
-def _need(path: Path) -> Path:
-    if not path.is_file():
-        raise ConfigError(f"{path}: missing (run the step first)")
-    return path
 
 
 def targets_from_record(ctx, step) -> list[Any]:
@@ -323,11 +317,11 @@ def write(outcome: CalibrationOutcome, folder: Path) -> None:
 
 
 def read(folder: Path) -> CalibrationOutcome:
-    info = json.loads(_need(folder / "calibration.json").read_text())
+    info = json.loads(need_file(folder / "calibration.json").read_text())
     history = folder / "calibration_history.csv"
     pieces = {p.stem.removeprefix("calibrated_"): p.read_text() for p in sorted(folder.glob("calibrated_*.yaml"))}
-    return CalibrationOutcome(folder=folder, best=info["best"], residuals=pd.read_csv(_need(folder / "residuals.csv")),
-                              spread=pd.read_csv(_need(folder / "spread.csv")), info=info,
+    return CalibrationOutcome(folder=folder, best=info["best"], residuals=pd.read_csv(need_file(folder / "residuals.csv")),
+                              spread=pd.read_csv(need_file(folder / "spread.csv")), info=info,
                               history=pd.read_csv(history) if history.is_file() else None, pieces=pieces)
 
 

@@ -6,12 +6,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from pantocli.errors import ConfigError, StudyError
+from pantocli.errors import StudyError
 from pantocli.io.figures import save_figure
-from pantocli.io.study_io import write_table
+from pantocli.io.study_io import need_file, write_points, write_table
 from pantocli.io.writers import write_json
 from pantocli.plot.figures import morris_figure
 from pantocli.steps.entry import StepType
@@ -21,16 +20,6 @@ from pantocli.study.outcomes import MorrisOutcome
 from pantocli.study.preflight import global_factors_valid
 from pantocli.study.schema import MorrisStep
 from pantocli.study.text import table as text_table
-
-
-def _need(path: Path) -> Path:
-    if not path.is_file():
-        raise ConfigError(f"{path}: missing (run the step first)")
-    return path
-
-
-def _points(folder: Path, X: np.ndarray, factors: list[str], name: str = "design.csv") -> None:
-    write_table(folder / name, pd.DataFrame(X, columns=factors))
 
 
 def run(ctx, step, evaluate=None) -> MorrisOutcome:
@@ -77,15 +66,15 @@ def summary(outcome: MorrisOutcome) -> list[str]:
 
 
 def write(outcome: MorrisOutcome, folder: Path) -> None:
-    _points(folder, outcome.X, outcome.factors)
+    write_points(folder, outcome.X, outcome.factors)
     write_table(folder / "morris.csv", outcome.table)
     write_json(folder / "morris.json", outcome.info)
 
 
 def read(folder: Path) -> MorrisOutcome:
-    info = json.loads(_need(folder / "morris.json").read_text())
-    X = pd.read_csv(_need(folder / "design.csv"))[info["factors"]].to_numpy(float)
-    return MorrisOutcome(folder=folder, factors=info["factors"], X=X, table=pd.read_csv(_need(folder / "morris.csv")),
+    info = json.loads(need_file(folder / "morris.json").read_text())
+    X = pd.read_csv(need_file(folder / "design.csv"))[info["factors"]].to_numpy(float)
+    return MorrisOutcome(folder=folder, factors=info["factors"], X=X, table=pd.read_csv(need_file(folder / "morris.csv")),
                          info=info)
 
 

@@ -9,9 +9,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pantocli.errors import ConfigError
 from pantocli.io.figures import save_figure
-from pantocli.io.study_io import write_table
+from pantocli.io.study_io import need_file, write_table
 from pantocli.io.writers import write_json
 from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
 from pantocli.steps.entry import StepType
@@ -21,12 +20,6 @@ from pantocli.study.outcomes import NSGA2Outcome
 from pantocli.study.preflight import global_factors_valid
 from pantocli.study.schema import NSGA2Step
 from pantocli.study.text import table as text_table
-
-
-def _need(path: Path) -> Path:
-    if not path.is_file():
-        raise ConfigError(f"{path}: missing (run the step first)")
-    return path
 
 
 def run(ctx, step, evaluate=None) -> NSGA2Outcome:
@@ -114,10 +107,10 @@ def write(outcome: NSGA2Outcome, folder: Path) -> None:
 
 
 def read(folder: Path) -> NSGA2Outcome:
-    return NSGA2Outcome(folder=folder, evaluations=pd.read_csv(_need(folder / "evaluations.csv")),
-                        pareto=_read_maybe_empty(_need(folder / "pareto.csv")),
-                        hypervolume=pd.read_csv(_need(folder / "hypervolume.csv")),
-                        info=json.loads(_need(folder / "nsga2.json").read_text()))
+    return NSGA2Outcome(folder=folder, evaluations=pd.read_csv(need_file(folder / "evaluations.csv")),
+                        pareto=_read_maybe_empty(need_file(folder / "pareto.csv")),
+                        hypervolume=pd.read_csv(need_file(folder / "hypervolume.csv")),
+                        info=json.loads(need_file(folder / "nsga2.json").read_text()))
 
 
 def _read_maybe_empty(path: Path) -> pd.DataFrame:

@@ -6,12 +6,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from pantocli.errors import ConfigError, StudyError
+from pantocli.errors import StudyError
 from pantocli.io.figures import save_figure
-from pantocli.io.study_io import write_table
+from pantocli.io.study_io import need_file, write_points, write_table
 from pantocli.io.writers import write_json
 from pantocli.plot.figures import sobol_figure
 from pantocli.steps.entry import StepType
@@ -21,16 +20,6 @@ from pantocli.study.preflight import global_factors_valid
 from pantocli.study.schema import SobolStep
 from pantocli.study.sobol import analyse, sample
 from pantocli.study.text import table as text_table
-
-
-def _need(path: Path) -> Path:
-    if not path.is_file():
-        raise ConfigError(f"{path}: missing (run the step first)")
-    return path
-
-
-def _points(folder: Path, X: np.ndarray, factors: list[str], name: str = "design.csv") -> None:
-    write_table(folder / name, pd.DataFrame(X, columns=factors))
 
 
 def run(ctx, step, evaluate=None) -> SobolOutcome:
@@ -97,7 +86,7 @@ def summary(outcome: SobolOutcome) -> list[str]:
 
 
 def write(outcome: SobolOutcome, folder: Path) -> None:
-    _points(folder, outcome.X, outcome.factors)
+    write_points(folder, outcome.X, outcome.factors)
     write_table(folder / "sobol.csv", outcome.table)
     if outcome.second is not None:
         write_table(folder / "sobol_second_order.csv", outcome.second)
@@ -105,10 +94,10 @@ def write(outcome: SobolOutcome, folder: Path) -> None:
 
 
 def read(folder: Path) -> SobolOutcome:
-    info = json.loads(_need(folder / "sobol.json").read_text())
-    X = pd.read_csv(_need(folder / "design.csv"))[info["factors"]].to_numpy(float)
+    info = json.loads(need_file(folder / "sobol.json").read_text())
+    X = pd.read_csv(need_file(folder / "design.csv"))[info["factors"]].to_numpy(float)
     second = pd.read_csv(folder / "sobol_second_order.csv") if (folder / "sobol_second_order.csv").is_file() else None
-    return SobolOutcome(folder=folder, factors=info["factors"], X=X, table=pd.read_csv(_need(folder / "sobol.csv")),
+    return SobolOutcome(folder=folder, factors=info["factors"], X=X, table=pd.read_csv(need_file(folder / "sobol.csv")),
                         second=second, info=info)
 
 

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pantocli.errors import ConfigError, StudyError
+from pantocli.errors import StudyError
 from pantocli.io.figures import save_figure
-from pantocli.io.study_io import write_table
+from pantocli.io.study_io import need_file, write_table
 from pantocli.io.writers import write_json
 from pantocli.plot.figures import uncertainty_figure
 from pantocli.steps.entry import StepType
@@ -22,12 +22,6 @@ from pantocli.study.responses import speeds_of
 from pantocli.study.schema import UncertaintyStep
 from pantocli.study.text import table as text_table
 from pantocli.study.uncertainty import draw, en50119_risk, line_overrides, line_seeds, summarise
-
-
-def _need(path: Path) -> Path:
-    if not path.is_file():
-        raise ConfigError(f"{path}: missing (run the step first)")
-    return path
 
 
 def design_center(ctx, step) -> tuple[str, dict[str, float]]:
@@ -141,9 +135,9 @@ def write(outcome: UncertaintyOutcome, folder: Path) -> None:
 
 
 def read(folder: Path) -> UncertaintyOutcome:
-    return UncertaintyOutcome(folder=folder, samples=pd.read_csv(_need(folder / "samples.csv")),
-                              table=pd.read_csv(_need(folder / "uncertainty.csv")),
-                              info=json.loads(_need(folder / "uncertainty.json").read_text()))
+    return UncertaintyOutcome(folder=folder, samples=pd.read_csv(need_file(folder / "samples.csv")),
+                              table=pd.read_csv(need_file(folder / "uncertainty.csv")),
+                              info=json.loads(need_file(folder / "uncertainty.json").read_text()))
 
 
 def preflight(study, step: UncertaintyStep, where: str, known: dict) -> list[str]:
