@@ -18,17 +18,6 @@ import numpy as np
 from pantocli import __version__
 from pantocli.errors import PantoError
 
-SHORT = {
-    "mean_contact_force_N": "Fm [N]",
-    "std_contact_force_N": "sigma [N]",
-    "stat_max_contact_force_N": "Fm+3s [N]",
-    "stat_min_contact_force_N": "Fm-3s [N]",
-    "max_contact_force_N": "max [N]",
-    "min_contact_force_N": "min [N]",
-    "loss_of_contact_percent": "loss [%]",
-    "max_support_uplift_mm": "uplift [mm]",
-}
-
 
 def _handle_errors(fn):
     """Print PantoError (and bad-parameter errors) as one line; exit with its code."""
@@ -217,8 +206,10 @@ def _check_verdicts(outcome_speeds, checks: tuple[str, ...]) -> list[str]:
 
 
 def _stats_table(outcome) -> str:
-    names = list(SHORT)
-    head = ["speed [km/h]", "panto"] + [SHORT[n] for n in names] + ["EN 50119", "v/c"]
+    from pantocli.post.statistics import STATISTIC_LABELS
+
+    names = list(STATISTIC_LABELS)
+    head = ["speed [km/h]", "panto"] + [STATISTIC_LABELS[n] for n in names] + ["EN 50119", "v/c"]
     rows = []
     for sp in outcome.speeds:
         for p in sp.pantographs:
@@ -573,9 +564,6 @@ def report_cmd(study_output_dir):
     click.echo(f"wrote {files[-2]} and {files[-1]}")
 
 
-_STAT_ALIASES = {"Fm": "mean_contact_force_N", "sigma": "std_contact_force_N", "Fm+3s": "stat_max_contact_force_N",
-                 "Fm-3s": "stat_min_contact_force_N", "max": "max_contact_force_N", "min": "min_contact_force_N",
-                 "loss": "loss_of_contact_percent", "uplift": "max_support_uplift_mm"}
 # the tool's own default tolerances for --check (not a standard's): EN 50318 names the statistics to
 # compare with a measurement; these bounds are a starting point, set them with --tolerance
 DEFAULT_TOLERANCES = {"mean_contact_force_N": (10.0, "percent"), "std_contact_force_N": (20.0, "percent"),
@@ -586,7 +574,10 @@ def _tolerances(items: tuple[str, ...]) -> dict[str, tuple[float, str]]:
     """``STAT=PCT`` (relative, in %) or ``STAT=VALUEabs`` (absolute, in the statistic's unit: for
     statistics that can be zero, such as loss of contact), over the defaults."""
     from pantocli.errors import ConfigError
-    from pantocli.post.statistics import STATISTIC_NAMES
+    from pantocli.post.statistics import STATISTIC_LABELS, STATISTIC_NAMES
+
+    # a statistic is named by its short label too (sigma=20%)
+    aliases = {label.split(" [")[0]: name for name, label in STATISTIC_LABELS.items()}
 
     out = dict(DEFAULT_TOLERANCES)
     for item in items:
@@ -596,10 +587,10 @@ def _tolerances(items: tuple[str, ...]) -> dict[str, tuple[float, str]]:
         k, v = (x.strip() for x in item.split("=", 1))
         kind = "abs" if v.lower().endswith("abs") else "percent"
         v = v[:-3].strip() if kind == "abs" else v
-        stat = _STAT_ALIASES.get(k, k)
+        stat = aliases.get(k, k)
         if stat not in STATISTIC_NAMES:
             raise ConfigError(f"--tolerance: {k[:40]!r} is not a statistic (allowed: "
-                              f"{', '.join([*_STAT_ALIASES, *STATISTIC_NAMES])})")
+                              f"{', '.join([*aliases, *STATISTIC_NAMES])})")
         unit = "percent" if kind == "percent" else "value (in the statistic's unit)"
         try:
             pct = float(v)

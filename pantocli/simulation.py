@@ -143,7 +143,10 @@ def simulate(config: SimulationConfig, solver: str = "fast", speeds_km_h: list[f
 
 
 def catenary_build_key(config: SimulationConfig) -> str:
-    """What :func:`build_model` depends on: the catenary and the run settings it reads."""
+    """What :func:`build_model` depends on: the catenary and the run settings it reads (the key of
+    the built models a worker keeps). The factorisations have a key of their own,
+    :func:`pantocli.solve.fast.catenary_key`, of the built matrices' values: lines that differ only
+    in their geometry (a tolerance study's dropper lengths) are different models with one factor."""
     run = config.run
     payload = {"catenary": config.catenary.model_dump(mode="json"), "element_length_m": run.element_length_m,
                "gravity_m_s2": run.gravity_m_s2, "rayleigh_mass_1_s": run.rayleigh_mass_1_s,

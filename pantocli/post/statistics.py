@@ -10,7 +10,7 @@ at the cutoff. This is what MATLAB's ``filtfilt(butter(6, ...))`` does, as in th
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,20 +35,22 @@ def lowpass(force_N: NDArray[np.float64], dt_s: float, cutoff_Hz: float, order: 
 class Statistics:
     """Statistics of one pantograph's contact force over the window [N, %, mm]."""
 
-    mean_contact_force_N: float
-    std_contact_force_N: float
-    stat_max_contact_force_N: float
-    stat_min_contact_force_N: float
-    max_contact_force_N: float
-    min_contact_force_N: float
-    loss_of_contact_percent: float
-    max_support_uplift_mm: float
+    mean_contact_force_N: float = field(metadata={"label": "Fm [N]"})
+    std_contact_force_N: float = field(metadata={"label": "sigma [N]"})
+    stat_max_contact_force_N: float = field(metadata={"label": "Fm+3s [N]"})
+    stat_min_contact_force_N: float = field(metadata={"label": "Fm-3s [N]"})
+    max_contact_force_N: float = field(metadata={"label": "max [N]"})
+    min_contact_force_N: float = field(metadata={"label": "min [N]"})
+    loss_of_contact_percent: float = field(metadata={"label": "loss [%]"})
+    max_support_uplift_mm: float = field(metadata={"label": "uplift [mm]"})
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
 
 
 STATISTIC_NAMES = tuple(Statistics.__dataclass_fields__)
+# the console's short label of each (its first word also names it in `panto compare --tolerance`)
+STATISTIC_LABELS = {f.name: f.metadata["label"] for f in fields(Statistics)}
 
 
 def window_m(config: SimulationConfig) -> tuple[float, float]:

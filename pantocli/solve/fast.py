@@ -141,7 +141,8 @@ def catenary_key(system: System, it: Integrator) -> str:
     """Hash of everything the catenary's factorisation depends on (values, not names): its
     matrices, the dropper stiffness and the integrator. The loads and dropper extensions are not in
     it: lines that differ only in their built geometry (dropper-length errors, irregularities)
-    share one factorisation and carry their own loads per lane."""
+    share one factorisation and carry their own loads per lane. (The built models themselves are
+    kept by their inputs: :func:`pantocli.simulation.catenary_build_key`.)"""
     cat = system.cat
     h = hashlib.sha256()
     for a in (cat.M.data, cat.M.indices, cat.C.data, cat.K.data, cat.K.indices,
