@@ -26,7 +26,7 @@ from pantocli.simulation import simulate
 from pantocli.steps.context import record_runs
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import minimise_on_simulator
-from pantocli.study.calibrate import PINNED, TRADE_CORRELATION, WEAK, Misfit
+from pantocli.study.calibrate import PINNED, TRADE_CORRELATION, Misfit, verdict, words
 from pantocli.study.optimise import DESettings
 from pantocli.study.outcomes import CalibrationOutcome
 from pantocli.study.preflight import DE_STRATEGIES, corners
@@ -55,31 +55,6 @@ def targets_from_record(ctx, step) -> list[Any]:
             out.append(Target(band_Hz=tuple(band), speed_km_h=rec.speed_km_h, value=value, weight=m.weight,
                               uncertainty_percent=m.uncertainty_percent))
     return out
-
-
-def verdict(share: float, partner: str = "") -> str:
-    """In words: pinned down (consistent over at most 20 % of its range), weakly determined (50 %),
-    or not identifiable; with a trade partner, say so (pinned only given the other)."""
-    word = "pinned down" if share <= PINNED else "weakly determined" if share <= WEAK else \
-        "not identifiable from these targets"
-    return f"{word}; trades off against {partner}" if partner else word
-
-
-def _words(s: dict[str, Any], bound: float) -> str:
-    def end(v, open_):
-        return f"{v:.6g}" + (" (the end of its range)" if open_ else "")
-
-    within = "every target within its uncertainty" if bound == 1.0 else f"every target within {bound:.2f} uncertainties"
-    text = (f"{s['unknown']} ({s['path']}): {s['verdict']} -- best {s['best']:.6g}; consistent with the measurement "
-            f"({within}) from {end(s['consistent_low'], s['to_range_low'])} to "
-            f"{end(s['consistent_high'], s['to_range_high'])} with the others at their best "
-            f"({100 * s['profile_share_of_range']:.0f} % of its range [{s['low']:.6g}, {s['high']:.6g}]); over the "
-            f"search's {s['consistent_runs']} consistent runs from {s['runs_consistent_low']:.6g} to "
-            f"{s['runs_consistent_high']:.6g} ({100 * s['runs_share_of_range']:.0f} %)")
-    if s["trades_with"]:
-        text += (f"; it trades off against {s['trades_with']} (correlation {s['trade_correlation']:+.2f} over the "
-                 "consistent runs): pinned only if that one is known")
-    return text
 
 
 def _crossings(ctx, obj: Misfit, table, x, lo, hi, names: list[str], profiles: list[pd.DataFrame], bound: float,
@@ -202,14 +177,14 @@ def run(ctx, step) -> CalibrationOutcome:
                        "population_min": float(pop[:, j].min()), "population_max": float(pop[:, j].max()),
                        "verdict": verdict(share, partner)})
     spread_df = pd.DataFrame(spread)
-    words = [_words(sd, bound) for sd in spread]
+    said = [words(sd, bound) for sd in spread]
     if z_best > 1.0:
-        words.insert(0, f"the best fit misses the measurement: a target is {z_best:.2f} uncertainties off; the "
+        said.insert(0, f"the best fit misses the measurement: a target is {z_best:.2f} uncertainties off; the "
                         f"intervals below are of the runs within {bound:.2f} uncertainties (the model, or the targets' "
                         "uncertainties, do not meet the record)")
     info = {"kind": "calibrate", "unknowns": names, "best": best, "misfit": res.fun, "fe_runs": len(rows),
             "generations": res.nit, "targets": [{**t.model_dump(), "sigma": t.sigma} for t in targets],
-            "verdicts": words, "worst_residual_in_uncertainties": z_best, "consistency_bound": bound,
+            "verdicts": said, "worst_residual_in_uncertainties": z_best, "consistency_bound": bound,
             "seed": cfg.seed}
     history = pd.DataFrame([{"generation": g, "best_misfit": f, **dict(zip(names, xv, strict=True))}
                             for g, f, xv in res.history])

@@ -40,8 +40,9 @@ def run(ctx: StudyContext, step: OptimiseDEStep, surface_path: Path | None = Non
     predicted: dict[str, float] = {}
     responses = [cfg.response(n) for n in dict.fromkeys([step.response] + [c.response for c in step.constraints])]
     if step.objective == "surface":
+        # the study's fit step (read through its type), or a surface file named on the command line
         path = surface_path or (ctx.out / str(step.surface) / "rsm.json")
-        surfaces = load_surfaces(path)
+        surfaces = load_surfaces(surface_path) if surface_path else ctx.outcome(str(step.surface)).surfaces
         need = [step.response] + [c.response for c in step.constraints]
         absent = [n for n in need if n not in surfaces]
         if absent:

@@ -96,3 +96,28 @@ class Misfit:
         sim = np.array(self.simulated(row))
         z = np.abs(sim - np.array([t.value for t in self.targets])) / np.array([t.sigma for t in self.targets])
         return float(np.max(z)) if np.all(np.isfinite(z)) else float("inf")
+
+
+def verdict(share: float, partner: str = "") -> str:
+    """In words: pinned down (consistent over at most 20 % of its range), weakly determined (50 %),
+    or not identifiable; with a trade partner, say so (pinned only given the other)."""
+    word = "pinned down" if share <= PINNED else "weakly determined" if share <= WEAK else \
+        "not identifiable from these targets"
+    return f"{word}; trades off against {partner}" if partner else word
+
+
+def words(s: dict[str, Any], bound: float) -> str:
+    def end(v, open_):
+        return f"{v:.6g}" + (" (the end of its range)" if open_ else "")
+
+    within = "every target within its uncertainty" if bound == 1.0 else f"every target within {bound:.2f} uncertainties"
+    text = (f"{s['unknown']} ({s['path']}): {s['verdict']} -- best {s['best']:.6g}; consistent with the measurement "
+            f"({within}) from {end(s['consistent_low'], s['to_range_low'])} to "
+            f"{end(s['consistent_high'], s['to_range_high'])} with the others at their best "
+            f"({100 * s['profile_share_of_range']:.0f} % of its range [{s['low']:.6g}, {s['high']:.6g}]); over the "
+            f"search's {s['consistent_runs']} consistent runs from {s['runs_consistent_low']:.6g} to "
+            f"{s['runs_consistent_high']:.6g} ({100 * s['runs_share_of_range']:.0f} %)")
+    if s["trades_with"]:
+        text += (f"; it trades off against {s['trades_with']} (correlation {s['trade_correlation']:+.2f} over the "
+                 "consistent runs): pinned only if that one is known")
+    return text
