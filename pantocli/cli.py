@@ -343,7 +343,7 @@ def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch
         cfg = ctx.study.config
         c = ctx.study.base.catenary.contact_wire.wave_speed_m_s
         speeds = sorted({v for r in cfg.responses for v in r.speeds}
-                        | {v for st in cfg.steps if st.type == "sweep" for v in st.speeds_km_h})
+                        | {v for st in cfg.steps for v in st.speeds()})
         fast = [v for v in speeds if v / 3.6 >= 0.7 * c]
         if fast:
             click.echo(f"warning: {', '.join(f'{v:g}' for v in fast)} km/h: at or above 70 % of the contact wire's wave "

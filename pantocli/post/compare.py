@@ -34,7 +34,7 @@ from scipy.signal import welch
 
 from pantocli.errors import ConfigError
 from pantocli.post.filters import butter_sos, sosfiltfilt
-from pantocli.post.statistics import WINDOW_TOL_M, window_m
+from pantocli.post.statistics import WINDOW_TOL_M, window_m, window_statistics
 
 MAX_GAP_S = 0.1          # gaps up to this long are bridged for the filter (and never counted)
 GRID_M = 0.05            # the grid on which the record is slid along the model
@@ -141,11 +141,7 @@ def stats_of(pos: NDArray, raw: NDArray, filt: NDArray, valid: NDArray, a: float
     fw, rw = filt[inside], raw[inside]
     if fw.size < 2:
         raise ConfigError("no measured sample inside the window")
-    m, s = float(np.mean(fw)), float(np.std(fw))
-    return {"mean_contact_force_N": m, "std_contact_force_N": s, "stat_max_contact_force_N": m + 3 * s,
-            "stat_min_contact_force_N": m - 3 * s, "max_contact_force_N": float(np.max(fw)),
-            "min_contact_force_N": float(np.min(fw)), "loss_of_contact_percent": 100.0 * float(np.mean(rw <= 0.0)),
-            "max_support_uplift_mm": uplift_max_mm}
+    return window_statistics(fw, rw, uplift_max_mm).as_dict()
 
 
 def welch_psd(x: NDArray, fs: float) -> tuple[NDArray, NDArray]:

@@ -71,22 +71,29 @@ def statistics(config: SimulationConfig, res: SimulationResult, filtered_N: NDAr
     inside = (pos >= a - WINDOW_TOL_M) & (pos <= b + WINDOW_TOL_M)
     fw = filtered_N[inside, p]
     raw = res.contact_force_N[inside, p]
-    mean = float(np.mean(fw))
-    std = float(np.std(fw))
     sup_in = (res.support_x_m >= a - WINDOW_TOL_M) & (res.support_x_m <= b + WINDOW_TOL_M)
     # rise at the window's steady arms while this pantograph is in the window (with several
     # pantographs each gets its own passage; for one, this is the largest rise of the whole run)
     rise = res.support_height_m[inside][:, sup_in] - res.support_height_m[0, sup_in]
     uplift = float(np.max(rise)) * 1e3 if rise.size else 0.0
+    return window_statistics(fw, raw, uplift)
+
+
+def window_statistics(filtered_N: NDArray[np.float64], raw_N: NDArray[np.float64],
+                      max_support_uplift_mm: float) -> Statistics:
+    """The statistics of a window's samples (filtered and raw contact force; population standard
+    deviation): the one place each is computed, for a run and for a measured record alike."""
+    mean = float(np.mean(filtered_N))
+    std = float(np.std(filtered_N))
     return Statistics(
         mean_contact_force_N=mean,
         std_contact_force_N=std,
         stat_max_contact_force_N=mean + 3 * std,
         stat_min_contact_force_N=mean - 3 * std,
-        max_contact_force_N=float(np.max(fw)),
-        min_contact_force_N=float(np.min(fw)),
-        loss_of_contact_percent=100.0 * float(np.mean(raw <= 0.0)),
-        max_support_uplift_mm=uplift,
+        max_contact_force_N=float(np.max(filtered_N)),
+        min_contact_force_N=float(np.min(filtered_N)),
+        loss_of_contact_percent=100.0 * float(np.mean(raw_N <= 0.0)),
+        max_support_uplift_mm=max_support_uplift_mm,
     )
 
 

@@ -116,6 +116,10 @@ class StepSchema(_Frozen):
         """(field, step name, the step types it may be) of each earlier step this one reads."""
         return []
 
+    def speeds(self) -> list[float]:
+        """The speeds this step runs at besides its responses' [km/h] (a sweep's own)."""
+        return []
+
     @classmethod
     def smoke(cls, data: dict[str, Any]) -> dict[str, Any]:
         """The fields that ``--smoke`` replaces in a step's raw data (where the study file's ``smoke:``
@@ -220,6 +224,9 @@ class SweepStep(StepSchema):
 
     def references(self):
         return [("variants.from_optimum", v.from_optimum, ("optimise-de",)) for v in self.variants if v.from_optimum]
+
+    def speeds(self):
+        return list(self.speeds_km_h)
 
     @classmethod
     def smoke(cls, data):
