@@ -707,6 +707,11 @@ class TrainConfig(_Frozen):
         return self
 
 
+# a sample (or a support) within a micrometre of the window's edge is inside it (a record aligned by
+# cross-correlation lands a fraction of a micrometre off the model's own grid)
+WINDOW_TOL_M = 1e-6
+
+
 class RunSettings(_Frozen):
     """Discretisation, integrator, contact, damping and evaluation."""
 
@@ -744,6 +749,9 @@ class RunSettings(_Frozen):
                                                    "the end [m]; default: the end of the line.")
     gravity_m_s2: _within(0.1, 100.0, strict_lo=False) = Field(default=9.81, description="Gravitational "
                                                                "acceleration [m/s^2].")
+    support_uplift: Literal["window", "all"] = Field(
+        default="window", description="Whose rise a run records and writes (support_uplift.csv): the steady arms "
+        "in the evaluation window (what the statistics read), or every steady arm of the line (all).")
 
     @model_validator(mode="after")
     def _one_window(self) -> RunSettings:
@@ -772,6 +780,15 @@ class SimulationConfig(_Frozen):
     pantograph: PantographConfig
     train: TrainConfig = Field(default_factory=TrainConfig)
     run: RunSettings
+
+    def window_m(self) -> tuple[float, float]:
+        """The evaluation window in pantograph position [m] (window_m, or the supports that bound
+        window_spans)."""
+        if self.run.window_m is not None:
+            return self.run.window_m
+        first, last = self.run.window_spans
+        sup = self.catenary.support_positions_m
+        return sup[first - 1], sup[last]
 
     @model_validator(mode="after")
     def _consistent(self) -> SimulationConfig:

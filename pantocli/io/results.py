@@ -43,17 +43,14 @@ def time_history_name(outcome: SimulationOutcome, speed_km_h: float, stem: str =
 
 
 def support_uplift_frame(sp: SpeedOutcome) -> dict[str, Any]:
-    """Contact-wire rise above its static position at every steady arm (anchors left out) [mm];
-    on a line of tension sections one column per wire at every support, named by its section
-    (``uplift_mm_at_400m_A``: an overlap's supports hold both wires)."""
+    """Contact-wire rise above its static position at each recorded steady arm [mm] (those in the
+    evaluation window, or all of them: ``run.support_uplift``); on a line of tension sections one
+    column per wire at every support, named by its section (``uplift_mm_at_400m_A``: an overlap's
+    supports hold both wires)."""
     res = sp.result
     cols: dict[str, Any] = {"time_s": res.t_s}
     wire = res.support_wire or ("",) * len(res.support_x_m)
     for j, x in enumerate(res.support_x_m):
-        first = j == 0 or wire[j - 1] != wire[j]
-        last = j == len(wire) - 1 or wire[j + 1] != wire[j]
-        if first or last:
-            continue
         sfx = f"_{wire[j]}" if wire[j] else ""
         cols[f"uplift_mm_at_{x:g}m{sfx}"] = (res.support_height_m[:, j] - res.support_height_m[0, j]) * 1e3
     return cols

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from pantocli.config.schema import SimulationConfig
+from pantocli.config.schema import WINDOW_TOL_M, SimulationConfig
 from pantocli.model.catenary import DOF_PER_NODE, TC, WC, CatenaryModel, build_model
 from pantocli.model.contact import contact_geometry
 from pantocli.model.pantograph import PantographMatrices, pantograph_matrices
@@ -72,6 +72,19 @@ class System:
     @property
     def n_contacts(self) -> int:
         return self.n_pantographs * self.n_wires
+
+    @property
+    def recorded_supports(self) -> NDArray[np.int64]:
+        """The supports whose contact-wire height a run records (indices into the mesh's supports):
+        the steady arms in the evaluation window (``run.support_uplift: window``, what the
+        statistics read) or every steady arm (``all``); an anchor's height is fixed and never
+        recorded."""
+        x = self.cat.mesh.x_m[self.cat.mesh.support_nodes]
+        keep = self.cat.support_c >= 0
+        if self.config.run.support_uplift == "window":
+            a, b = self.config.window_m()
+            keep &= (x >= a - WINDOW_TOL_M) & (x <= b + WINDOW_TOL_M)
+        return np.flatnonzero(keep)
 
     @property
     def contact_pantograph(self) -> NDArray[np.int64]:

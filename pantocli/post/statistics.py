@@ -15,14 +15,11 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 from numpy.typing import NDArray
 
-from pantocli.config.schema import SimulationConfig
+from pantocli.config.schema import WINDOW_TOL_M, SimulationConfig
 from pantocli.post.filters import butter_sos, sosfiltfilt
 from pantocli.solve.common import SimulationResult
 
 EN50119_MAX_N = 350.0
-# a sample within a micrometre of the window's edge is inside it (a record aligned by cross-correlation
-# lands a fraction of a micrometre off the model's own grid)
-WINDOW_TOL_M = 1e-6
 WAVE_SPEED_WARNING_RATIO = 0.7
 
 
@@ -55,11 +52,7 @@ STATISTIC_LABELS = {f.name: f.metadata["label"] for f in fields(Statistics)}
 
 def window_m(config: SimulationConfig) -> tuple[float, float]:
     """Evaluation window in pantograph position [m]."""
-    if config.run.window_m is not None:
-        return config.run.window_m
-    first, last = config.run.window_spans
-    sup = config.catenary.support_positions_m
-    return sup[first - 1], sup[last]
+    return config.window_m()
 
 
 def statistics(config: SimulationConfig, res: SimulationResult, filtered_N: NDArray[np.float64],

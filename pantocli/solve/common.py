@@ -109,10 +109,10 @@ def per_wire(system: System, force_c: NDArray[np.float64], height_c: NDArray[np.
     out: dict = {"contact_force_N": f3.sum(axis=2) if nw > 1 else f3[:, :, 0].copy()}
     if nw > 1:
         wires = system.cat.contact_wires
-        sn = system.cat.mesh.support_nodes
+        sn = system.cat.mesh.support_nodes[system.recorded_supports]
         out.update(wire_names=tuple(w.name for w in wires), wire_force_N=f3,
                    wire_height_m=height_c.reshape(n_t, npan, nw),
-                   support_wire=tuple(w.name for w in wires for _ in range(int(np.sum((sn >= w.node0) & (sn < w.node1))))))
+                   support_wire=tuple(next(w.name for w in wires if w.node0 <= k < w.node1) for k in sn))
     return out
 
 

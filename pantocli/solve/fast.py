@@ -208,10 +208,11 @@ def _check_compatible(systems: list[System]) -> None:
                 and s.cat.n == s0.cat.n and np.array_equal(s.cat.mesh.x_m, s0.cat.mesh.x_m)
                 and np.array_equal(s.elem_dofs, s0.elem_dofs) and np.array_equal(s.wire_nodes, s0.wire_nodes)
                 and np.array_equal(s.cat.dropper_m, s0.cat.dropper_m)
-                and s.config.catenary.length_m == s0.config.catenary.length_m)
+                and s.config.catenary.length_m == s0.config.catenary.length_m
+                and np.array_equal(s.recorded_supports, s0.recorded_supports))
         if not same:
-            raise ValueError(f"simulate_batch: lane {i} is not on lane 0's mesh, time step, integrator, train "
-                             "and run positions; run it in another batch")
+            raise ValueError(f"simulate_batch: lane {i} is not on lane 0's mesh, time step, integrator, train, "
+                             "run positions and recorded supports; run it in another batch")
 
 
 def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = None) \
@@ -296,7 +297,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         e0=np.ascontiguousarray(np.stack([s.cat.dropper_e0_m for s in lanes], axis=-1)),
         kd=np.array([s.cat.dropper_k_N_m for s in lanes], dtype=float),
         dm=cat0.dropper_m.astype(np.int64), dc=cat0.dropper_c.astype(np.int64),
-        sup=cat0.support_c.astype(np.int64),
+        sup=cat0.support_c[systems[0].recorded_supports].astype(np.int64),
     )
 
     # pantographs, per lane
@@ -339,7 +340,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     force = np.zeros((n_t, nct, B))
     pen = np.zeros((n_t, nct, B))
     head = np.zeros((n_t, n_pan, B))
-    sup = cat0.support_c
+    ks = systems[0].recorded_supports      # the same for every lane (part of the batch key)
+    sup = cat.sup
     sup_h = np.zeros((n_t, len(sup), B))
     for b, (s, u) in enumerate(zip(lanes, u_lanes, strict=True)):
         slack[:, b] = s.cat.dropper_e0_m + u[s.cat.dropper_m] - u[s.cat.dropper_c] < 0.0
@@ -372,7 +374,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     stages = tuple(float(v) for v in t_loop / n_lanes * prof / max(int(prof.sum()), 1))
 
     out: list[SimulationResult | ConvergenceError] = []
-    support_x = cat0.mesh.x_m[cat0.mesh.support_nodes]
+    support_x = cat0.mesh.x_m[cat0.mesh.support_nodes][ks]
     for b, s in enumerate(systems):
         if b in start_errors:
             out.append(ConvergenceError(start_errors[b]))

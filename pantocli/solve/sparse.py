@@ -86,7 +86,8 @@ def simulate_sparse(system: System) -> SimulationResult:
     x = system.positions_m(t)
     n_t, n_p = x.shape
     heads = [system.head_index(p) for p in range(n_p)]
-    sup = system.cat.support_c
+    ks = system.recorded_supports
+    sup = system.cat.support_c[ks]
     nc = system.n_contacts
     cpan = system.contact_pantograph
     force = np.zeros((n_t, nc))
@@ -161,7 +162,7 @@ def simulate_sparse(system: System) -> SimulationResult:
     loop_s = time.perf_counter() - t_loop
     return SimulationResult(
         speed_m_s=system.speed_m_s, t_s=t, position_m=x, head_displacement_m=head,
-        support_height_m=sup_h, support_x_m=system.cat.mesh.x_m[system.cat.mesh.support_nodes],
+        support_height_m=sup_h, support_x_m=system.cat.mesh.x_m[system.cat.mesh.support_nodes][ks],
         active_set_iterations=iterations, solver="fast (renumbered band)", loop_time_s=loop_s,
         **per_wire(system, force, wire_heights(system, x, head, pen, gap)),
     )

@@ -69,6 +69,8 @@ class RunSpec:
     def config(self) -> SimulationConfig:
         """The base config with the overrides at the spec's speeds, validated (once: cached)."""
         changes = {**self.overrides, "run.speeds_km_h": list(self.speeds_km_h)}
+        if self.windows_m:      # statistics over windows of the responses' own: every support's rise recorded
+            changes["run.support_uplift"] = "all"
         return SimulationConfig.model_validate(apply_overrides(self.base, changes, source="override"))
 
     @property
