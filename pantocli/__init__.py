@@ -22,6 +22,7 @@ _API = {"Simulation", "StepResult", "load_config", "run_study", "simulate"}
 
 def __getattr__(name: str):
     if name in _API:
+        # deferred: `panto` imports this package for its version alone (PEP 562, see above)
         from pantocli import api
 
         return getattr(api, name)
