@@ -92,3 +92,12 @@ def test_the_study_layer_writes_no_file_and_draws_nothing():
             if needle in text:
                 bad.append(f"{p.name}: {needle}")
     assert not bad, bad
+
+
+def test_the_wheel_lists_every_package():
+    """Each folder of the package is named in pyproject.toml's packages (else the wheel lacks it)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {_module_of(p) for p in ROOT.rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)
