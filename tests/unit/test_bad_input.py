@@ -528,6 +528,10 @@ CASES.update({
     "measured_file_is_a_folder": Case(lambda tmp: (tmp.joinpath("rec").mkdir(), _global(
         {"type": "calibrate", "name": "c", "unknowns": ["M1"], "measured": {"file": "rec"}})(tmp))[1],
         ["rec"]),
+    "support_uplift_unknown": Case(_sim(_set("run.support_uplift", "every")),
+                                   ["run.yaml: run.support_uplift:", "'window' or 'all'"]),
+    "support_uplift_from_set": Case(_sim(None, "--set", "run.support_uplift=some"),
+                                    ["--set run.support_uplift", "'window' or 'all'"]),
     "base_config_is_a_folder": Case(lambda tmp: (tmp.joinpath("conf.yaml").mkdir(), _study(
         lambda d: d.__setitem__("base_config", "conf.yaml"))(tmp))[1], ["study.yaml: base_config:"]),
 })
