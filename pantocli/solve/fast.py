@@ -292,12 +292,13 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         Cv = _ell_values(cat0.C, cols) if _same(lanes, "C") else _lanes([_ell_values(s.cat.C, cols) for s in lanes], G, L)
         fcat = cat0.f.copy() if _same(lanes, "f") else _lanes([s.cat.f for s in lanes], G, L)
         DZ = np.ascontiguousarray(np.stack([f.DZ for f in fl], axis=-1))
+    ks = systems[0].recorded_supports      # the same for every lane (_check_compatible)
     cat = kn.Catenary(
         U=U, dinv=dinv, cols=cols, Mv=Mv, Cv=Cv, f=fcat, Zd=Zd, dlo=dlo, dhi=dhi, DZ=DZ,
         e0=np.ascontiguousarray(np.stack([s.cat.dropper_e0_m for s in lanes], axis=-1)),
         kd=np.array([s.cat.dropper_k_N_m for s in lanes], dtype=float),
         dm=cat0.dropper_m.astype(np.int64), dc=cat0.dropper_c.astype(np.int64),
-        sup=cat0.support_c[systems[0].recorded_supports].astype(np.int64),
+        sup=cat0.support_c[ks].astype(np.int64),
     )
 
     # pantographs, per lane
@@ -340,7 +341,6 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     force = np.zeros((n_t, nct, B))
     pen = np.zeros((n_t, nct, B))
     head = np.zeros((n_t, n_pan, B))
-    ks = systems[0].recorded_supports      # the same for every lane (part of the batch key)
     sup = cat.sup
     sup_h = np.zeros((n_t, len(sup), B))
     for b, (s, u) in enumerate(zip(lanes, u_lanes, strict=True)):

@@ -671,10 +671,6 @@ def unregister_step_schema(kind: str) -> None:
     StudyConfig.model_rebuild(force=True)
 
 
-def step_schema(kind: str) -> type[StepSchema] | None:
-    return STEP_SCHEMAS.get(kind)
-
-
 for _cls in (PlackettBurmanStep, CCDStep, FitRSMStep, OptimiseDEStep, SweepStep, MorrisStep, SobolStep, NSGA2Step,
              UncertaintyStep, CalibrateStep):
     register_step_schema(_cls)
