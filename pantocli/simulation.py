@@ -156,7 +156,8 @@ def catenary_build_key(config: SimulationConfig) -> str:
 
 def batch_key(config: SimulationConfig) -> tuple:
     """Design points with equal keys share a mesh, time step, integrator, train and run
-    positions, and record the same supports (``run.support_uplift`` and the window), and can go
+    positions, and record the same supports (``run.support_uplift`` and the window) and solve the
+    same rows (``run.moving_window``), and can go
     through the solver as lanes of one batch. The speed is not in it: lanes at different speeds
     run their own head positions on the shared time grid."""
     cat, run = config.catenary, config.run
@@ -168,7 +169,7 @@ def batch_key(config: SimulationConfig) -> tuple:
     return (mesh, run.element_length_m,
             run.time_step_s, run.integrator, run.hht_alpha if run.integrator == "hht" else 0.0,
             run.start_position_m, run.end_position_m, tuple(config.train.pantograph_offsets_m),
-            len(config.pantograph.masses_kg), run.support_uplift, config.window_m())
+            len(config.pantograph.masses_kg), run.support_uplift, config.window_m(), run.moving_window)
 
 
 @dataclass

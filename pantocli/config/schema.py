@@ -712,6 +712,30 @@ class TrainConfig(_Frozen):
 WINDOW_TOL_M = 1e-6
 
 
+class MovingWindow(_Frozen):
+    """Solve each step only over the line from ``behind_m`` behind the last pantograph to ``ahead_m``
+    ahead of the first, the rest held at its static state: a run's cost per metre travelled then
+    stays flat on a long line. An approximation (the far field is left out), tested against the
+    whole line: the defaults keep the window statistics within 0.1 % (tests/validation/
+    test_moving_window.py). The fast solver's option."""
+
+    behind_m: _within(0, 1e5) = Field(default=300.0, description="Line kept behind the last pantograph [m].")
+    ahead_m: _within(0, 1e5) = Field(default=300.0, description="Line kept ahead of the first pantograph [m].")
+
+    @model_validator(mode="after")
+    def _long_enough(self) -> MovingWindow:
+        for name in ("behind_m", "ahead_m"):
+            v = getattr(self, name)
+            if v < MIN_WINDOW_M:
+                raise ValueError(f"{name}: {v:g} m is too short; allowed at least {MIN_WINDOW_M:g} m (a step's exact "
+                                 "contact and dropper columns reach some 20 m; 300 m is the tested default)")
+        return self
+
+
+# the moving window's shortest side: twice the reach of a step's contact column (some 20 m)
+MIN_WINDOW_M = 50.0
+
+
 class RunSettings(_Frozen):
     """Discretisation, integrator, contact, damping and evaluation."""
 
@@ -752,6 +776,9 @@ class RunSettings(_Frozen):
     support_uplift: Literal["window", "all"] = Field(
         default="window", description="Whose rise a run records and writes (support_uplift.csv): the steady arms "
         "in the evaluation window (what the statistics read), or every steady arm of the line (all).")
+    moving_window: MovingWindow | None = Field(
+        default=None, description="Solve only the line around the pantographs (behind_m, ahead_m; {} for the "
+        "tested defaults), for long lines; null (default): the whole line, exact. The fast solver's option.")
 
     @model_validator(mode="after")
     def _one_window(self) -> RunSettings:

@@ -26,13 +26,17 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from pantocli.errors import ConvergenceError
+from pantocli.errors import ConvergenceError, ModelError
+from pantocli.model.catenary import DOF_PER_NODE
 from pantocli.model.system import ABSENT_M, System
 from pantocli.solve import kernels as kn
 from pantocli.solve.common import (
     MAX_ACTIVE_SET_ITERATIONS,
     Integrator,
     SimulationResult,
+    contact_matrix,
+    dropper_vectors,
+    nonlinear_force,
     per_wire,
     static_state,
     time_grid,
@@ -209,10 +213,77 @@ def _check_compatible(systems: list[System]) -> None:
                 and np.array_equal(s.elem_dofs, s0.elem_dofs) and np.array_equal(s.wire_nodes, s0.wire_nodes)
                 and np.array_equal(s.cat.dropper_m, s0.cat.dropper_m)
                 and s.config.catenary.length_m == s0.config.catenary.length_m
-                and np.array_equal(s.recorded_supports, s0.recorded_supports))
+                and np.array_equal(s.recorded_supports, s0.recorded_supports)
+                and r.moving_window == r0.moving_window)
         if not same:
             raise ValueError(f"simulate_batch: lane {i} is not on lane 0's mesh, time step, integrator, train, "
-                             "run positions and recorded supports; run it in another batch")
+                             "run positions, recorded supports and moving window; run it in another batch")
+
+
+def _static_force(lanes: list[System], u_lanes: list[NDArray[np.float64]], n: int) \
+        -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """The static start's nonlinear force on the catenary, ``f_nl(u_s)`` (the heads' contact at
+    their start positions, any dropper slack at the start): the load of the deviation form. Its
+    rows (k,) over all lanes, sorted, and each lane's values (k, B)."""
+    forces: dict[int, NDArray[np.float64]] = {}
+    for s, u in zip(lanes, u_lanes, strict=True):
+        if id(u) not in forces:
+            x0 = s.positions_m(0.0)
+            f_nl, _, _ = nonlinear_force(s, dropper_vectors(s), contact_matrix(s, x0), u, s.contact_gap_m(x0))
+            forces[id(u)] = f_nl[:n]
+    per_lane = [forces[id(u)] for u in u_lanes]
+    rows = np.flatnonzero(np.any(np.stack(per_lane) != 0.0, axis=0)).astype(np.int64)
+    return rows, np.ascontiguousarray(np.stack([f[rows] for f in per_lane], axis=-1))
+
+
+def row_positions_m(system: System) -> NDArray[np.float64]:
+    """The position along the line of each catenary unknown's node (n,) [m]: nondecreasing on a
+    banded catenary (the unknowns run node by node)."""
+    cat = system.cat
+    g = np.flatnonzero(cat.gmap >= 0)
+    x = np.zeros(cat.n)
+    x[cat.gmap[g]] = cat.mesh.x_m[g // DOF_PER_NODE]
+    return x
+
+
+def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64], U: NDArray[np.float64],
+            dinv: NDArray[np.float64], it: Integrator, G: int, L: int) -> kn.Window:
+    """The rows each step solves: the whole line, or ``run.moving_window``'s rows from
+    ``behind_m`` behind the last head of any lane to ``ahead_m`` ahead of the first (the window's
+    start moving in steps of :data:`~pantocli.solve.kernels.WINDOW_QUANTUM` rows); with the band
+    of A and the whole line's factor for the patches at its start."""
+    n_t = x.shape[0]
+    s0 = lanes[0]
+    n = s0.cat.n
+    mw = s0.config.run.moving_window
+    if mw is None:
+        return kn.Window(lo=np.zeros(n_t, dtype=np.int64), hi=np.full(n_t, n, dtype=np.int64), Ab=U, Uf=U,
+                         dinvf=dinv, at=np.zeros(2, dtype=np.int64))
+    rx = row_positions_m(s0)
+    if np.any(np.diff(rx) < 0.0):
+        raise ModelError("run.moving_window: this line's unknowns do not run along it in one order (a line of several "
+                         "tension sections numbers each section's own); the window needs one catenary; leave "
+                         "moving_window out (null) for it", field="run.moving_window")
+    alive = np.arange(n_t)[:, None] < ends[None, :]                     # (n_t, B)
+    xa = np.where(alive[:, None, :], x, np.inf).min(axis=(1, 2))        # the last head of every lane
+    xb = np.where(alive[:, None, :], x, -np.inf).max(axis=(1, 2))       # the first
+    q = kn.WINDOW_QUANTUM
+    lo = np.searchsorted(rx, xa - mw.behind_m, side="left") // q * q
+    hi = np.searchsorted(rx, xb + mw.ahead_m, side="right")
+    lo = np.maximum.accumulate(np.clip(lo, 0, n)).astype(np.int64)
+    hi = np.maximum.accumulate(np.clip(hi, 0, n)).astype(np.int64)
+    lo = np.minimum(lo, np.maximum(hi - q, 0))
+
+    def band(s: System) -> NDArray[np.float64]:
+        A = (it.a0 * s.cat.M + it.w1 * (it.a1 * s.cat.C + s.cat.K)).tocsr()
+        ab = np.zeros((n, BW + 1))
+        for k in range(BW + 1):
+            ab[k:, k] = A.diagonal(-k)
+        return ab
+
+    Ab = band(s0) if U.ndim == 2 else _lanes([band(s) for s in lanes], G, L)
+    return kn.Window(lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), Ab=Ab, Uf=U, dinvf=dinv,
+                     at=np.zeros(2, dtype=np.int64))
 
 
 def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = None) \
@@ -225,6 +296,9 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     if not systems:
         return []
     if not all(s.cat.banded for s in systems):      # a stitched catenary: the sparse-LU form, lane by lane
+        if systems[0].config.run.moving_window is not None:
+            raise ModelError("run.moving_window: a catenary with stitch wires is solved whole (the sparse form); "
+                             "leave moving_window out (null) for it", field="run.moving_window")
         out_s: list[SimulationResult | ConvergenceError] = []
         for s in systems:
             try:
@@ -277,8 +351,6 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         f0 = factors[keys[0]]
         U, dinv, Zd, dlo, dhi = f0.U, f0.dinv, f0.Zd, f0.lo, f0.hi
         Mv, Cv = _ell_values(cat0.M, cols), _ell_values(cat0.C, cols)
-        same_load = all(np.array_equal(s.cat.f, cat0.f) for s in lanes[1:])
-        fcat = cat0.f.copy() if same_load else _lanes([s.cat.f for s in lanes], G, L)
         DZ = f0.DZ
     else:
         fl = [factors[k] for k in keys]
@@ -290,15 +362,21 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         # the tension keeps the mass matrix; one of the dropper stiffness keeps M and C)
         Mv = _ell_values(cat0.M, cols) if _same(lanes, "M") else _lanes([_ell_values(s.cat.M, cols) for s in lanes], G, L)
         Cv = _ell_values(cat0.C, cols) if _same(lanes, "C") else _lanes([_ell_values(s.cat.C, cols) for s in lanes], G, L)
-        fcat = cat0.f.copy() if _same(lanes, "f") else _lanes([s.cat.f for s in lanes], G, L)
         DZ = np.ascontiguousarray(np.stack([f.DZ for f in fl], axis=-1))
     ks = systems[0].recorded_supports      # the same for every lane (_check_compatible)
+    # the state is the deviation from each lane's static start (kernels: "The state in deviation
+    # form"): its nonlinear force is the load, its dropper extensions the droppers' start
+    frow, fval = _static_force(lanes, u_lanes, n)
+    dm, dc = cat0.dropper_m.astype(np.int64), cat0.dropper_c.astype(np.int64)
+    # a per-lane factor is patched at a moving window's start: the lanes get their own copy
+    U_work, dinv_work = (U.copy(), dinv.copy()) if run.moving_window is not None else (U, dinv)
     cat = kn.Catenary(
-        U=U, dinv=dinv, cols=cols, Mv=Mv, Cv=Cv, f=fcat, Zd=Zd, dlo=dlo, dhi=dhi, DZ=DZ,
-        e0=np.ascontiguousarray(np.stack([s.cat.dropper_e0_m for s in lanes], axis=-1)),
+        U=U_work, dinv=dinv_work, cols=cols, Mv=Mv, Cv=Cv, frow=frow, fval=fval, Zd=Zd, dlo=dlo, dhi=dhi, DZ=DZ,
+        e0=np.ascontiguousarray(np.stack([s.cat.dropper_e0_m + u[dm] - u[dc] for s, u in zip(lanes, u_lanes, strict=True)],
+                                         axis=-1)),
         kd=np.array([s.cat.dropper_k_N_m for s in lanes], dtype=float),
-        dm=cat0.dropper_m.astype(np.int64), dc=cat0.dropper_c.astype(np.int64),
-        sup=cat0.support_c[ks].astype(np.int64),
+        dm=dm, dc=dc, sup=cat0.support_c[ks].astype(np.int64),
+        us=_lanes([u[:n] for u in u_lanes], G, L),
     )
 
     # pantographs, per lane
@@ -326,13 +404,12 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
                       we=s0.wire_elems.astype(np.int64), cp=cpan.astype(np.int64),
                       cw=s0.contact_wire.astype(np.int64), x=x, r=gap)
 
-    # the initial state: the static start, v = a = 0, r = 0
-    ucat = _lanes([u[:n] for u in u_lanes], G, L)
+    # the initial state: the static start (the catenary's deviation from it zero), v = a = 0, r = 0
     upan = np.stack([u[n:].reshape(n_pan, n_p) for u in u_lanes], axis=-1)     # (n_pan, n_p, B)
     big = (G, n, L) if hht else (1, 1, 1)
     small = (n_pan, n_p, B) if hht else (1, 1, 1)
     st = kn.State(
-        y=np.zeros((G, n, L)), p=it.a0 * ucat, q=it.a1 * ucat, s=np.zeros(big), acc=np.zeros(big),
+        y=np.zeros((G, n, L)), p=np.zeros((G, n, L)), q=np.zeros((G, n, L)), s=np.zeros(big), acc=np.zeros(big),
         res=np.zeros(big), pp=np.ascontiguousarray(it.a0 * upan), pq=np.ascontiguousarray(it.a1 * upan),
         ps=np.zeros(small), pacc=np.zeros(small), pres=np.zeros(small), u0p=np.zeros((n_pan, n_p, B)),
     )
@@ -366,10 +443,14 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
                      end=ends)
     c = (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha)
 
+    win = _window(lanes, x, ends, U, dinv, it, G, L)
     prof = np.zeros(len(kn.STAGES), dtype=np.int64)
     t_loop = time.perf_counter()
-    kn.time_loop(LaneWidth(L), _ONE, hht, c, cat, pan, geo, st, cor, rec, MAX_ACTIVE_SET_ITERATIONS, prof)
+    kn.time_loop(LaneWidth(L), _ONE, hht, c, cat, pan, geo, st, cor, rec, MAX_ACTIVE_SET_ITERATIONS, prof, win)
     t_loop = time.perf_counter() - t_loop
+    # the supports' channels back from deviations to heights (row 0 is the static start itself)
+    for b, u in enumerate(u_lanes):
+        sup_h[1:, :, b] += np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
     # the loop's time split by stage (cycle counts; a share of the loop's wall time, per lane)
     stages = tuple(float(v) for v in t_loop / n_lanes * prof / max(int(prof.sum()), 1))
 

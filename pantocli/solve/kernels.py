@@ -43,6 +43,29 @@ so these are the state. From the new displacement u1::
     p  <- a0 u1 + a2 v1 + a3 a1_,  q <- a1 u1 + c4 v1 + c5 a1_
     r  <- -(M a1_ + alpha r) / w1         (HHT only: from the weighted equilibrium)
 
+The state in deviation form
+---------------------------
+The catenary's unknowns are carried as their deviation ``d = u - u_s`` from the static start
+``u_s`` (``K u_s + f_nl(u_s) = f``), its velocity and acceleration as they are. Then
+``b = M p + w1 C q + w1 f_nl(u_s) - alpha r`` with p, q of d: the constant load is replaced by the
+static start's own nonlinear force (the heads' contact at their start positions, a few rows:
+``frow``, ``fval``), the droppers' extensions start from their static values (``e0``) and a head's
+penetration reads the wire at ``u_s + d`` (``us``). The line ahead of the waves and far behind
+them is exactly zero, which is what lets a step solve only the rows in motion.
+
+Rows solved
+-----------
+Each step solves rows ``[lo, hi)`` (``Window``): the whole line, or with ``run.moving_window`` the
+rows from ``behind_m`` behind the last head to ``ahead_m`` ahead of the first, with ``d = 0``
+outside (the far field at its static state: an approximation, stated and tested against the
+whole line). ``A``'s leading block ``[0, hi)`` has the leading rows of the whole line's factor
+(exact); the block ``[lo, hi)`` differs from it in the rows just after ``lo``, which are
+refactorised when ``lo`` moves (:func:`patch_factor`: the recursion meets the whole line's rows to
+round-off within some 30 rows, and from there on they are used as they are). Rows that fall
+behind ``lo`` are released to the static state. The droppers in the active sets are those whose
+column lies inside the rows solved (a dropper across the edge is held taut). ``lo`` moves in
+steps of :data:`WINDOW_QUANTUM` rows.
+
 Stages of a step
 ----------------
 1. :func:`backward` -- ``u0 = L^-T D^-1 y`` (y: the forward-swept right-hand side).
@@ -81,12 +104,15 @@ _FM = {"contract"}      # fused multiply-add only; no reassociation
 
 # grouped arrays the stages take (numba compiles one version per combination of shapes):
 # catenary: U (n+5, 6) / (G, n+5, 6, L) unit factor by rows; dinv (n,) / (G, n, L); cols (n, K)
-#   ELL pattern of M and C; Mv, Cv (n, K) / (G, n, K, L); f (n,) / (G, n, L) constant load;
+#   ELL pattern of M and C; Mv, Cv (n, K) / (G, n, K, L);
 #   Zd (nd, W) / (nd, G, W, L) dropper columns A^-1 d_j on their supports, rows [dlo, dhi) only
 #   (row i of column j at Zd[j, i - dlo[j]]); DZ (nd, nd) / (nd, nd, B); e0 (nd, B);
 #   kd (B,); dm, dc (nd,) messenger / contact unknown of each dropper; sup (n_sup,) contact
 #   unknown at each support (-1: anchor).
-Catenary = namedtuple("Catenary", "U dinv cols Mv Cv f Zd dlo dhi DZ e0 kd dm dc sup")
+#   The state is the catenary's deviation from its static start (see "The state in deviation
+#   form" above): f (k,) rows and (k, B) values of the static start's nonlinear force, the only
+#   load; e0 the droppers' static extensions; us (G, n, L) the static start itself.
+Catenary = namedtuple("Catenary", "U dinv cols Mv Cv frow fval Zd dlo dhi DZ e0 kd dm dc sup us")
 # pantographs, per lane: Mp, Cp, Ainv (n_p, n_p, B); fp (n_p, B); kc (B,)
 Pantographs = namedtuple("Pantographs", "Mp Cp Ainv fp kc")
 # xn (n_nodes,) node positions; elem_dofs (n_el, 4), wire after wire; wn, we (n_wires + 1,) the
@@ -111,6 +137,11 @@ Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc 
 # iters (B,) active-set passes; fail (B,) the step a lane failed at (-1: none); end (B,) the steps of
 # each lane's run (a faster lane leaves the line earlier: from then on it is carried, not solved)
 Records = namedtuple("Records", "force pen head sup iters fail end")
+# the rows solved at each step, [lo[t], hi[t]) (the whole line, or a moving window: see "Rows
+# solved" above); Ab (n, 6) / (G, n, 6, L) the band of A by rows (Ab[i, k] = A[i, i - k]); Uf, dinvf
+# the whole line's factor (cat.U and cat.dinv are patched at the window's start); at (2,) the
+# rows now patched: first row and count
+Window = namedtuple("Window", "lo hi Ab Uf dinvf at")
 BAND = 5                # half-bandwidth of the catenary matrices (node-by-node [w_c, t_c, w_m, t_m])
 
 
@@ -216,8 +247,9 @@ def y_row(w, y, o, i, L, start):
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def backward(w, U, dinv, y, g):
-    """Backward sweep with the diagonal scaling, ``y <- L^-T D^-1 y``, of group g in place.
+def backward(w, U, dinv, y, g, lo, hi):
+    """Backward sweep with the diagonal scaling, ``y <- L^-T D^-1 y``, of group g in place, over
+    the rows solved ``[lo, hi)`` (rows from hi on are zero).
 
     ``dinv = 1 / diag(D)``: shape (n,) shared or (G, n, L) per lane. The carried rows are the
     five below; the loop is unrolled by five as in :func:`forward`.
@@ -229,8 +261,8 @@ def backward(w, U, dinv, y, g):
     c3 = zeros(w)
     c2 = zeros(w)
     c1 = zeros(w)
-    i = n - 1
-    while i >= 4:
+    i = hi - 1
+    while i >= lo + 4:
         c5 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c5 \
             - at(w, U, g, i + 4, 4) * c4 - at(w, U, g, i + 3, 3) * c3 - at(w, U, g, i + 2, 2) * c2 \
             - at(w, U, g, i + 1, 1) * c1
@@ -256,12 +288,12 @@ def backward(w, U, dinv, y, g):
             - at(w, U, g, i + 1, 1) * c2
         store(y, o + i * L, c1)
         i -= 1
-    a1 = y_row_back(w, y, o, i + 1, L, n)
-    a2 = y_row_back(w, y, o, i + 2, L, n)
-    a3 = y_row_back(w, y, o, i + 3, L, n)
-    a4 = y_row_back(w, y, o, i + 4, L, n)
-    a5 = y_row_back(w, y, o, i + 5, L, n)
-    while i >= 0:
+    a1 = y_row_back(w, y, o, i + 1, L, hi)
+    a2 = y_row_back(w, y, o, i + 2, L, hi)
+    a3 = y_row_back(w, y, o, i + 3, L, hi)
+    a4 = y_row_back(w, y, o, i + 4, L, hi)
+    a5 = y_row_back(w, y, o, i + 5, L, hi)
+    while i >= lo:
         t = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * a5 \
             - at(w, U, g, i + 4, 4) * a4 - at(w, U, g, i + 3, 3) * a3 - at(w, U, g, i + 2, 2) * a2 \
             - at(w, U, g, i + 1, 1) * a1
@@ -325,8 +357,8 @@ def _lane_of(a, j, k, b):
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl):
-    """One pass over the rows of group g (see the module docstring, stage 4).
+def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi):
+    """One pass over the rows ``[lo, hi)`` of group g (see the module docstring, stage 4).
 
     Reads the uncorrected solution ``u0`` from ``st.y``; applies the corrections
     ``sum_s csl[s] z_s - sum_p cpc[p] z_p``; updates the state (p, q; and s, acc, res for HHT)
@@ -348,8 +380,12 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl):
     f3 = zeros(w)
     f4 = zeros(w)
     f5 = zeros(w)
-    for j in range(n + BAND):
-        if j < n and do_update:
+    nf = cat.frow.shape[0]
+    kf = 0          # the next row of the static start's force (sorted rows)
+    while kf < nf and cat.frow[kf] < lo:
+        kf += 1
+    for j in range(lo, hi + BAND):
+        if j < hi and do_update:
             oj = o + j * L
             u1 = load(w, y, oj)
             for k in range(nsl):
@@ -369,7 +405,7 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl):
             store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
             store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
         r = j - BAND
-        if r >= 0:
+        if r >= lo:
             orr = o + r * L
             # M p + w1 C q over the row's entries, in four partial sums: one running sum would be
             # a chain of 2 K dependent multiply-adds (measured 1.3x slower for the whole pass)
@@ -389,7 +425,10 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl):
                 ca = o + cols[r, k] * L
                 m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
                 d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
-            b = (m0 + m1) + w1 * ((d0 + d1) + at1(w, cat.f, g, r))
+            b = (m0 + m1) + w1 * (d0 + d1)
+            while kf < nf and cat.frow[kf] == r:
+                b = b + w1 * load(w, cat.fval, kf * B + g * L)
+                kf += 1
             if hht:
                 ma = zeros(w)
                 for k in range(K):
@@ -709,10 +748,12 @@ def _solve_small(A, rhs, m):
 
 
 @njit(cache=True, fastmath=_FM)
-def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
+def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
     """Stage 3, per lane: the small active-set system, iterated until the set repeats; the
-    correction coefficients of stage 4; the recorded channels. A lane whose set does not settle
-    (or whose numbers are not finite) is marked failed at this step and left out from then on."""
+    correction coefficients of stage 4; the recorded channels (the catenary's as deviations
+    from the static start). A lane whose set does not settle (or whose numbers are not finite)
+    is marked failed at this step and left out from then on. The droppers taking part are those
+    whose column lies inside the rows solved ``[lo, hi)``; the others are held taut."""
     alpha = c[8]
     w1 = 1.0 - alpha
     y = st.y
@@ -732,6 +773,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
     GZ = np.empty((npan, nd))     # g_q^T z_j (= d_j^T z_q)
     GG = np.empty((npan, npan))   # g_q^T z_p
     e_all = np.empty(nd)
+    inw = np.empty(nd, dtype=np.bool_)
     delta = np.empty(npan)
     gidx, gval = cor.gidx, cor.gval
     for b in range(B):
@@ -739,6 +781,9 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
         cor.hpc[:, b] = 0.0
     for j in range(nd):
         cor.cs[j, :] = 0.0
+        inw[j] = lo <= cat.dlo[j] and cat.dhi[j] <= hi
+        if not inw[j]:
+            cor.slack[j, :] = False
     for b in range(B):
         if rec.fail[b] >= 0 or step >= rec.end[b]:
             continue
@@ -749,8 +794,9 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
         for q in range(npan):
             s = st.u0p[cp[q], 0, b]
             for k in range(4):
-                if gidx[q, k, b] >= 0:
-                    s += gval[q, k, b] * y[g, gidx[q, k, b], ln]
+                ii = gidx[q, k, b]
+                if ii >= 0:
+                    s += gval[q, k, b] * (y[g, ii, ln] + cat.us[g, ii, ln])
             gu0[q] = s - geo.r[step, q, b]
             for j in range(nd):
                 s = 0.0
@@ -815,9 +861,10 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
                 delta[q] = s
             same = True
             for i in range(nd):
-                if (e_all[i] < 0.0) != cor.slack[i, b]:
+                sl_ = e_all[i] < 0.0 and inw[i]
+                if sl_ != cor.slack[i, b]:
                     same = False
-                cor.slack[i, b] = e_all[i] < 0.0
+                cor.slack[i, b] = sl_
             for q in range(npan):
                 if (delta[q] > 0.0) != cor.contact[q, b]:
                     same = False
@@ -882,25 +929,118 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter):
 STAGES = ("backward sweep", "contact columns", "active sets", "update + rhs + forward sweep", "pantographs")
 
 
+WINDOW_QUANTUM = 32     # rows (8 nodes, 2 m at the seed's 0.25 m elements) the window's start moves by
+PATCH_TOL = 4e-15       # a refactorised row equal to the whole line's within this (relative) ends the patch
+PATCH_MAX = 4096        # rows refactorised at most
+
+
+@njit(cache=True)
+def _patch_one(Ab, U, dinv, Uf, dinvf, lo):
+    """Rows ``lo, lo + 1, ...`` of the LDL^T factor of ``A[lo:, lo:]`` (2-D views of one lane)
+    written into U and dinv, until five rows in a row equal the whole line's (``Uf``, ``dinvf``)
+    to :data:`PATCH_TOL`; returns the number of rows written."""
+    n = dinv.shape[0]
+    i = lo
+    same = 0
+    while i < n and i - lo < PATCH_MAX and same < 5:
+        scale = 0.0
+        for k in range(BAND, 0, -1):
+            j = i - k
+            if j < lo:
+                U[i, k] = 0.0
+                continue
+            v = Ab[i, k]
+            for m in range(k + 1, BAND + 1):
+                if i - m < lo:
+                    break
+                v -= U[i, m] * U[j, m - k] / dinv[i - m]
+            U[i, k] = v * dinv[j]
+            scale = max(scale, abs(Uf[i, k]))
+        d = Ab[i, 0]
+        for m in range(1, BAND + 1):
+            if i - m < lo:
+                break
+            d -= U[i, m] * U[i, m] / dinv[i - m]
+        dinv[i] = 1.0 / d
+        ok = abs(d * dinvf[i] - 1.0) <= PATCH_TOL
+        for k in range(1, BAND + 1):
+            ok = ok and abs(U[i, k] - Uf[i, k]) <= PATCH_TOL * scale
+        same = same + 1 if ok else 0
+        i += 1
+    return i - lo
+
+
+def patch_factor(U, dinv, win, lo):
+    """Put back the whole line's factor in the rows patched last, then refactorise the rows after
+    ``lo`` for the block ``A[lo:, lo:]`` (nothing for lo = 0: the leading block's factor is the
+    whole line's), every lane of a per-lane factor on its own."""
+    raise NotImplementedError
+
+
+@overload(patch_factor)
+def _patch_factor(U, dinv, win, lo):
+    if U.ndim == 2:
+        def impl(U, dinv, win, lo):
+            a, m = win.at[0], win.at[1]
+            U[a:a + m, :] = win.Uf[a:a + m, :]
+            dinv[a:a + m] = win.dinvf[a:a + m]
+            win.at[0] = lo
+            win.at[1] = 0
+            if lo > 0:
+                win.at[1] = _patch_one(win.Ab, U, dinv, win.Uf, win.dinvf, lo)
+        return impl
+
+    def impl4(U, dinv, win, lo):
+        a, m = win.at[0], win.at[1]
+        U[:, a:a + m, :, :] = win.Uf[:, a:a + m, :, :]
+        dinv[:, a:a + m, :] = win.dinvf[:, a:a + m, :]
+        win.at[0] = lo
+        win.at[1] = 0
+        if lo > 0:
+            for g in range(U.shape[0]):
+                for ln in range(U.shape[3]):
+                    m = _patch_one(win.Ab[g, :, :, ln], U[g, :, :, ln], dinv[g, :, ln], win.Uf[g, :, :, ln],
+                                   win.dinvf[g, :, ln], lo)
+                    win.at[1] = max(win.at[1], m)
+    return impl4
+
+
+@njit(cache=True)
+def release(st, hht, a, b):
+    """Rows ``[a, b)`` fall behind the window: back to the static state (d = v = acc = 0)."""
+    if b <= a:
+        return
+    st.y[:, a:b, :] = 0.0
+    st.p[:, a:b, :] = 0.0
+    st.q[:, a:b, :] = 0.0
+    if hht:
+        st.s[:, a:b, :] = 0.0
+        st.acc[:, a:b, :] = 0.0
+        st.res[:, a:b, :] = 0.0
+
+
 @njit(cache=True, fastmath=_FM, nogil=True)
-def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof):
+def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win):
     """Every step of every lane (stages 1-4 of the module docstring). Returns the number of steps
     done (all of them unless every lane failed). ``prof`` (len(STAGES),) int64 collects the
-    cycles spent in each stage."""
+    cycles spent in each stage; ``win`` the rows solved at each step."""
     n_t = geo.x.shape[0]
     G = st.y.shape[0]
     B = G * st.y.shape[2]
+    if n_t > 1 and win.lo[1] > 0:
+        patch_factor(cat.U, cat.dinv, win, win.lo[1])
     for g in range(G):
-        update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0)
+        update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, win.lo[min(1, n_t - 1)], win.hi[min(1, n_t - 1)])
     pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
+        lo, hi = win.lo[step], win.hi[step]
         t0 = cycles()
         for g in range(G):
-            backward(w, cat.U, cat.dinv, st.y, g)
+            backward(w, cat.U, cat.dinv, st.y, g, lo, hi)
         t1 = cycles()
         contact_columns(w, w_one, cat, geo, step, cor, rec.end)
         t2 = cycles()
-        nsl = active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter)
+        nsl = active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi)
         t3 = cycles()
         prof[0] += t1 - t0
         prof[1] += t2 - t1
@@ -913,8 +1053,12 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof):
             return step + 1
         if step < n_t - 1:
             apply_lane_contacts(st.y, cor.zc, cor.cpc, cor.zlb, cor.zhb)
+            lo1 = win.lo[step + 1]
+            if lo1 != lo:
+                release(st, hht, lo, lo1)
+                patch_factor(cat.U, cat.dinv, win, lo1)
             for g in range(G):
-                update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl)
+                update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo1, win.hi[step + 1])
             t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
             t5 = cycles()
