@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pantocli.config.schema import LineConfig, SimulationConfig
-from pantocli.errors import PantoError
+from pantocli.errors import ModelError, PantoError
 from pantocli.model.catenary import build_model
 from pantocli.model.system import build_system
 from pantocli.post.statistics import Statistics, checks, lowpass, statistics
@@ -91,6 +91,26 @@ def _solver(name: str):
     raise ValueError(f"unknown solver '{name}' (allowed: {', '.join(SOLVERS)})")
 
 
+def check_solver(config: SimulationConfig, solver: str) -> None:
+    """Refuse, before any work, what the chosen solver cannot run: ``run.moving_window`` is the
+    fast solver's, on a catenary of one tension section without stitch wires (its unknowns run
+    along the line in one order)."""
+    if config.run.moving_window is None:
+        return
+    if solver != "fast":
+        raise ModelError(f"run.moving_window: the {solver} solver solves the whole line (it is what the fast "
+                         "solver's window is checked against); leave moving_window out (null) or use the fast solver",
+                         field="run.moving_window")
+    cat = config.catenary
+    if isinstance(cat, LineConfig):
+        raise ModelError("run.moving_window: a line of several tension sections is solved whole (each section's "
+                         "unknowns are numbered on their own); leave moving_window out (null) for it",
+                         field="run.moving_window")
+    if cat.stitch_wire is not None:
+        raise ModelError("run.moving_window: a catenary with stitch wires is solved whole (the sparse form); leave "
+                         "moving_window out (null) for it", field="run.moving_window")
+
+
 def evaluate(config: SimulationConfig, speed_km_h: float, res: SimulationResult, wall_time_s: float,
              solve_time_s: float) -> SpeedOutcome:
     """Filter the contact force and evaluate every pantograph of one solved run."""
@@ -121,6 +141,7 @@ def simulate(config: SimulationConfig, solver: str = "fast", speeds_km_h: list[f
     """Simulate every speed of the run (or the given ones); the catenary is built once.
     ``progress`` (optional) is called with a short line before each stage of long work."""
     t0 = time.perf_counter()
+    check_solver(config, solver)
     speeds = list(speeds_km_h) if speeds_km_h else list(config.run.speeds_km_h)
     if speeds_km_h:
         config = config.updated({"run.speeds_km_h": speeds})
@@ -154,12 +175,14 @@ def catenary_build_key(config: SimulationConfig) -> str:
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
 
-def batch_key(config: SimulationConfig) -> tuple:
+def batch_key(config: SimulationConfig, speed_km_h: float | None = None) -> tuple:
     """Design points with equal keys share a mesh, time step, integrator, train and run
     positions, and record the same supports (``run.support_uplift`` and the window) and solve the
     same rows (``run.moving_window``), and can go
     through the solver as lanes of one batch. The speed is not in it: lanes at different speeds
-    run their own head positions on the shared time grid."""
+    run their own head positions on the shared time grid; but with a moving window it is (a
+    batch's window covers every lane's heads: lanes at other speeds would widen each other's
+    window, and a lane would no longer be its single run)."""
     cat, run = config.catenary, config.run
     if isinstance(cat, LineConfig):
         mesh = tuple((s.start_m, tuple(s.catenary.key_points_m())) for s in cat.sections)
@@ -169,7 +192,8 @@ def batch_key(config: SimulationConfig) -> tuple:
     return (mesh, run.element_length_m,
             run.time_step_s, run.integrator, run.hht_alpha if run.integrator == "hht" else 0.0,
             run.start_position_m, run.end_position_m, tuple(config.train.pantograph_offsets_m),
-            len(config.pantograph.masses_kg), run.support_uplift, config.window_m(), run.moving_window)
+            len(config.pantograph.masses_kg), run.support_uplift, config.window_m(), run.moving_window,
+            speed_km_h if run.moving_window is not None else None)
 
 
 @dataclass
@@ -210,6 +234,7 @@ def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = 
     for i, (cfg, v) in enumerate(points):
         t0 = time.perf_counter()
         try:
+            check_solver(cfg, solver)
             systems[i] = build_system(cfg, v, cache.catenary(cfg))
         except PantoError as exc:
             out[i] = exc
@@ -231,7 +256,7 @@ def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = 
 
     groups: dict[tuple, list[int]] = {}
     for i in systems:
-        groups.setdefault(batch_key(points[i][0]), []).append(i)
+        groups.setdefault(batch_key(*points[i]), []).append(i)
     for members in groups.values():
         # slowest first: lanes of one batch at close speeds need close numbers of steps (the
         # batch runs until its slowest lane is done)

@@ -26,7 +26,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from pantocli.errors import ConvergenceError, ModelError
+from pantocli.errors import ConvergenceError
 from pantocli.model.catenary import DOF_PER_NODE
 from pantocli.model.system import ABSENT_M, System
 from pantocli.solve import kernels as kn
@@ -214,10 +214,12 @@ def _check_compatible(systems: list[System]) -> None:
                 and np.array_equal(s.cat.dropper_m, s0.cat.dropper_m)
                 and s.config.catenary.length_m == s0.config.catenary.length_m
                 and np.array_equal(s.recorded_supports, s0.recorded_supports)
-                and r.moving_window == r0.moving_window)
+                and r.moving_window == r0.moving_window
+                and (r.moving_window is None or s.speed_m_s == s0.speed_m_s))
         if not same:
             raise ValueError(f"simulate_batch: lane {i} is not on lane 0's mesh, time step, integrator, train, "
-                             "run positions, recorded supports and moving window; run it in another batch")
+                             "run positions, recorded supports and moving window (and, with a window, speed); "
+                             "run it in another batch")
 
 
 def _static_force(lanes: list[System], u_lanes: list[NDArray[np.float64]], n: int) \
@@ -249,7 +251,8 @@ def row_positions_m(system: System) -> NDArray[np.float64]:
 def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64], U: NDArray[np.float64],
             dinv: NDArray[np.float64], it: Integrator, G: int, L: int) -> kn.Window:
     """The rows each step solves: the whole line, or ``run.moving_window``'s rows from
-    ``behind_m`` behind the last head of any lane to ``ahead_m`` ahead of the first (the window's
+    ``behind_m`` behind the last head to ``ahead_m`` ahead of the first (the lanes of a windowed
+    batch run at one speed: one window is each lane's own; the window's
     start moving in steps of :data:`~pantocli.solve.kernels.WINDOW_QUANTUM` rows); with the band
     of A and the whole line's factor for the patches at its start."""
     n_t = x.shape[0]
@@ -261,9 +264,8 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
                          dinvf=dinv, at=np.zeros(2, dtype=np.int64))
     rx = row_positions_m(s0)
     if np.any(np.diff(rx) < 0.0):
-        raise ModelError("run.moving_window: this line's unknowns do not run along it in one order (a line of several "
-                         "tension sections numbers each section's own); the window needs one catenary; leave "
-                         "moving_window out (null) for it", field="run.moving_window")
+        raise ValueError("simulate_batch: run.moving_window on a line whose unknowns do not run along it in one "
+                         "order (pantocli.simulation.check_solver refuses it up front)")
     alive = np.arange(n_t)[:, None] < ends[None, :]                     # (n_t, B)
     xa = np.where(alive[:, None, :], x, np.inf).min(axis=(1, 2))        # the last head of every lane
     xb = np.where(alive[:, None, :], x, -np.inf).max(axis=(1, 2))       # the first
@@ -297,8 +299,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         return []
     if not all(s.cat.banded for s in systems):      # a stitched catenary: the sparse-LU form, lane by lane
         if systems[0].config.run.moving_window is not None:
-            raise ModelError("run.moving_window: a catenary with stitch wires is solved whole (the sparse form); "
-                             "leave moving_window out (null) for it", field="run.moving_window")
+            raise ValueError("simulate_batch: run.moving_window on a stitched catenary (pantocli.simulation."
+                             "check_solver refuses it up front)")
         out_s: list[SimulationResult | ConvergenceError] = []
         for s in systems:
             try:

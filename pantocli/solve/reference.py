@@ -12,7 +12,7 @@ import time
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from pantocli.errors import ConvergenceError, ModelError
+from pantocli.errors import ConvergenceError
 from pantocli.model.system import System
 from pantocli.solve.common import (
     MAX_ACTIVE_SET_ITERATIONS,
@@ -32,9 +32,8 @@ def simulate_reference(system: System) -> SimulationResult:
     """Integrate the system in time from its static start; see :mod:`pantocli.solve.common`."""
     run = system.config.run
     if run.moving_window is not None:
-        raise ModelError("run.moving_window: the reference solver solves the whole line (it is what the fast "
-                         "solver's window is checked against); leave moving_window out (null) or use the fast solver",
-                         field="run.moving_window")
+        raise ValueError("simulate_reference: run.moving_window is the fast solver's (pantocli.simulation."
+                         "check_solver refuses it up front)")
     it = Integrator.from_run(run.integrator, run.hht_alpha, run.time_step_s)
     M, C, K, f = system.block_matrices()
     A = (it.a0 * M + it.w1 * (it.a1 * C + K)).tocsr()

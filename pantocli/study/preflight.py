@@ -23,6 +23,7 @@ from pantocli.config.schema import SimulationConfig
 from pantocli.config.yamlio import clip
 from pantocli.errors import ConfigError, ModelError
 from pantocli.model.catenary import build_model
+from pantocli.simulation import check_solver
 from pantocli.study import designs
 from pantocli.study.load import Study
 from pantocli.study.runner import check_scheduler
@@ -98,6 +99,10 @@ def preflight(study: Study, checks: Callable[[str], StepCheck | None] = lambda _
         if check is not None:
             problems += check(study, step, f"{study.path}: steps[{i}] ({step.folder})", known)
     problems += _catenary_extremes(study)
+    try:
+        check_solver(study.base, study.config.solver)
+    except ModelError as exc:
+        problems.append(f"{study.path}: base_config: {exc}")
     if backend == "dask":
         try:
             check_scheduler(scheduler)

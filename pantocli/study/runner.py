@@ -251,7 +251,8 @@ def _spec_key(spec: RunSpec) -> Any:
         cfg = _validated(spec)
     except Exception:
         return ("invalid", spec.run_id)
-    return (spec.solver, batch_key(cfg))
+    speeds = tuple(spec.speeds_km_h) if cfg.run.moving_window is not None else ()   # see batch_key
+    return (spec.solver, batch_key(cfg), speeds)
 
 
 def check_scheduler(address: str | None, timeout_s: float = 3.0) -> None:

@@ -532,6 +532,19 @@ CASES.update({
                                    ["run.yaml: run.support_uplift:", "'window' or 'all'"]),
     "support_uplift_from_set": Case(_sim(None, "--set", "run.support_uplift=some"),
                                     ["--set run.support_uplift", "'window' or 'all'"]),
+    "moving_window_too_short": Case(_sim(_set("run.moving_window", {"behind_m": 10.0})),
+                                    ["run.yaml: run.moving_window", "behind_m: 10 m is too short", "at least 50 m"]),
+    "moving_window_unknown_field": Case(_sim(_set("run.moving_window", {"behind": 300.0})),
+                                        ["run.yaml: run.moving_window.behind"]),
+    "moving_window_on_the_reference_solver": Case(_sim(_set("run.moving_window", {}), "--solver", "reference"),
+                                                  ["run.moving_window", "reference solver solves the whole line"]),
+    "moving_window_on_an_overlap": Case(lambda tmp: ["simulate", str(CONFIGS / "s50-1-overlap-305.yaml"), "--set",
+                                                     "run.moving_window={}", "--out", "{out}"],
+                                        ["run.moving_window", "several tension sections"]),
+    "moving_window_in_a_reference_study": Case(lambda tmp: (
+        _study(lambda d: d.update(solver="reference"))(tmp),
+        (tmp / "tiny.yaml").write_text((tmp / "tiny.yaml").read_text().replace("run:", "run:\n  moving_window: {}", 1)),
+    )[0], ["study.yaml: base_config:", "run.moving_window", "reference solver"]),
     "base_config_is_a_folder": Case(lambda tmp: (tmp.joinpath("conf.yaml").mkdir(), _study(
         lambda d: d.__setitem__("base_config", "conf.yaml"))(tmp))[1], ["study.yaml: base_config:"]),
 })

@@ -1,0 +1,124 @@
+"""``run.moving_window``: each step solves only the line from ``behind_m`` behind the last head to
+``ahead_m`` ahead of the first, the rest held at its static state.
+
+Two kinds of claim, two kinds of test:
+
+- **Exact parts.** The state in deviation from the static start, the leading block's factor and
+  the refactorised rows at the window's start (:func:`pantocli.solve.kernels.patch_factor`) are
+  exact: the patched factor equals SciPy's factor of the trailing block to round-off, and the
+  lanes of a windowed batch equal their single windowed runs to the batch tests' 1e-9.
+- **The approximation.** Leaving the far field out changes the answer; the issue's criterion is
+  the window statistics within 0.1 % of the whole line's, which is the tolerance here (measured
+  with the defaults, 300 m either side: below 1e-7 relative on every statistic, in every case
+  below; a window of 100 m ahead misses sigma by 6.8 %, 150 m by 0.07 %).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from pantocli.config.loader import load_config
+from pantocli.model.system import build_system
+from pantocli.simulation import batch_key, evaluate
+from pantocli.solve import kernels as kn
+from pantocli.solve.common import Integrator
+from pantocli.solve.fast import factorise, simulate_batch, simulate_fast
+from tests.conftest import CONFIGS
+
+WITHIN = 1e-3        # the issue's criterion for the moving window: window statistics within 0.1 %
+REL = 1e-9           # a lane against its single run (tests/validation/test_batch.py)
+
+
+def _statistics(cfg):
+    v = cfg.run.speeds_km_h[0]
+    return evaluate(cfg, v, simulate_fast(build_system(cfg, v)), 0.0, 0.0).pantographs
+
+
+def _agree(config: str, over: dict) -> None:
+    whole = load_config(CONFIGS / config, over)
+    window = whole.updated({"run.moving_window": {}})
+    a, b = whole.window_m()
+    mw = window.run.moving_window
+    # the window cuts the line on both sides all through the evaluation window
+    assert a - max(whole.train.pantograph_offsets_m) - mw.behind_m > 0.0
+    assert b + mw.ahead_m < whole.catenary.length_m
+    for pw, pf in zip(_statistics(window), _statistics(whole), strict=True):
+        for name, ref in pf.statistics.as_dict().items():
+            got = pw.statistics.as_dict()[name]
+            assert abs(got - ref) <= WITHIN * abs(ref) + 1e-12, (name, got, ref)
+
+
+def test_the_default_window_gives_the_whole_lines_statistics():
+    # the seed case on a line of 20 spans (1 km): the window's 600 m is cut from it at every step
+    _agree("s50-1-305.yaml", {"catenary.n_spans": 20, "run.end_position_m": 600.0})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("config, over", [
+    ("s50-1-305.yaml", {"run.speeds_km_h": [410.0]}),
+    ("s50-1-305.yaml", {"run.integrator": "hht"}),
+    ("re330-330.yaml", {"run.end_position_m": 1000.0}),
+    ("en50318-multiple-traction.yaml", {"run.window_spans": [9, 10], "run.end_position_m": 900.0}),
+], ids=["410km_h", "hht", "re330", "two_pantographs"])
+def test_the_default_window_at_other_speeds_integrators_lines_and_trains(config, over):
+    _agree(config, {"catenary.n_spans": 26 if config != "en50318-multiple-traction.yaml" else 20,
+                    "run.end_position_m": 650.0, **over})
+
+
+def test_the_refactorised_rows_are_the_trailing_blocks_factor(tiny_path):
+    system = build_system(load_config(tiny_path, {"catenary.n_spans": 6}), 250.0)
+    it = Integrator.from_run("newmark", 0.0, system.config.run.time_step_s)
+    f = factorise(system, it)
+    cat = system.cat
+    n = cat.n
+    A = (it.a0 * cat.M + it.w1 * (it.a1 * cat.C + cat.K)).tocsr()
+    Ab = np.zeros((n, kn.BAND + 1))
+    ab = np.zeros((kn.BAND + 1, n))
+    for k in range(kn.BAND + 1):
+        Ab[k:, k] = A.diagonal(-k)
+        ab[k, :n - k] = A.diagonal(-k)
+    for lo in (401, 640):
+        U, dinv = f.U.copy(), f.dinv.copy()
+        m = kn._patch_one(Ab, U, dinv, f.U, f.dinv, lo)
+        assert 5 <= m < 200          # the recursion meets the whole line's rows within some 30 rows
+        Lt = sla.cholesky_banded(ab[:, lo:].copy(), lower=True)      # the trailing block A[lo:, lo:]
+        d = Lt[0] ** 2
+        assert np.allclose(1.0 / dinv[lo:n], d, rtol=1e-13, atol=0)
+        for k in range(1, kn.BAND + 1):
+            ref = Lt[k, : n - lo - k] / Lt[0, : n - lo - k]     # L[i, i - k] for i = lo + k ..
+            assert np.allclose(U[lo + k:n, k], ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
+            assert np.all(U[lo:lo + k, k] == 0.0)             # nothing reaches behind the window's start
+        assert np.array_equal(U[lo + m:], f.U[lo + m:])     # past the patch: the whole line's rows as they are
+
+
+def test_windowed_lanes_equal_their_single_runs(tiny_path):
+    # eight spans of 60 m with short windows (60 m either side), so that the window's start moves
+    # and is refactorised all along; lanes of their own catenaries (per-lane factors)
+    base = {"catenary.n_spans": 8, "run.window_spans": [4, 5], "run.start_position_m": 60.0,
+            "run.moving_window": {"behind_m": 60.0, "ahead_m": 60.0}}
+    variants = [{}, {"catenary.contact_wire.tension_N": 22_000.0}, {"pantograph.masses_kg[0]": 9.0},
+                {"pantograph.static_force_N": 150.0, "catenary.dropper_stiffness_N_m": 50_000.0}]
+    systems = []
+    for v in variants:
+        cfg = load_config(tiny_path, {**base, **v})
+        systems.append(build_system(cfg, cfg.run.speeds_km_h[0]))
+    batch = simulate_batch(systems)
+    for s, got in zip(systems, batch, strict=True):
+        one = simulate_fast(s)
+        scale = np.max(np.abs(one.contact_force_N))
+        assert got.contact_force_N.shape == one.contact_force_N.shape
+        assert np.max(np.abs(got.contact_force_N - one.contact_force_N)) <= REL * scale
+        assert np.allclose(got.support_height_m, one.support_height_m, rtol=0, atol=1e-12)
+
+
+def test_windowed_lanes_at_other_speeds_are_other_batches(tiny_path):
+    # a batch's window covers every lane's heads: a faster lane would widen a slower one's
+    over = {"run.moving_window": {}}
+    a = load_config(tiny_path, over)
+    b = load_config(tiny_path, {**over, "run.speeds_km_h": [300.0]})
+    assert batch_key(a, 250.0) != batch_key(b, 300.0)
+    assert batch_key(a.updated({"run.moving_window": None}), 250.0) == batch_key(b.updated({"run.moving_window": None}), 300.0)
+    with pytest.raises(ValueError, match="moving window"):
+        simulate_batch([build_system(a, 250.0), build_system(b, 300.0)])
