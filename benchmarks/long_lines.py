@@ -2,9 +2,12 @@
 pantograph travels the whole line), one core, each in a fresh process: the catenary's build, its
 factorisation (with the dropper columns), the time loop, the whole run as ``panto simulate`` does
 it (post-processing and writing the CSV files included) and the process's peak resident memory.
-Then the time loop per metre travelled against the 13-span line.
+Each line is solved whole (exact) and with ``run.moving_window: {}`` (the default 300 m either
+side of the pantograph, the far field left out); the window's statistics are printed against
+the whole line's. Then the time loop per metre travelled against the 13-span whole line, and the
+longest line's solve time against the 13-span line's.
 
-    python benchmarks/long_lines.py [--spans 13 26 52 104]
+    python benchmarks/long_lines.py [--spans 13 26 52 104] [--modes whole window]
 
 Not a test: nothing here asserts on time.
 """
@@ -31,7 +34,8 @@ from pantocli.solve.common import Integrator
 from pantocli.solve.fast import factorise, simulate_batch
 from pantocli.api import simulate
 n = int(sys.argv[2])
-cfg = load_config(os.path.join(sys.argv[1], "configs", "s50-1-305.yaml"), {"catenary.n_spans": n})
+over = {"catenary.n_spans": n, **({"run.moving_window": {}} if sys.argv[3] == "window" else {})}
+cfg = load_config(os.path.join(sys.argv[1], "configs", "s50-1-305.yaml"), over)
 t0 = time.perf_counter(); cat = build_catenary(cfg.catenary, cfg.run); t_build = time.perf_counter() - t0
 system = build_system(cfg, 305.0, cat)
 it = Integrator.from_run(cfg.run.integrator, cfg.run.hht_alpha, cfg.run.time_step_s)
@@ -42,7 +46,9 @@ t0 = time.perf_counter()
 sim = simulate(cfg)
 sim.write(tempfile.mkdtemp())
 t_whole = time.perf_counter() - t0
-print(json.dumps({"spans": n, "unknowns": system.n, "steps": len(res.t_s) - 1, "build_s": t_build,
+st = sim.statistics.iloc[0]
+print(json.dumps({"spans": n, "mode": sys.argv[3], "Fm_N": float(st["mean_contact_force_N"]),
+                  "sd_N": float(st["std_contact_force_N"]), "unknowns": system.n, "steps": len(res.t_s) - 1, "build_s": t_build,
                   "factor_s": t_factor, "loop_s": res.loop_time_s, "solve_s": t_solve, "whole_s": t_whole,
                   "travel_m": float(res.position_m[-1, 0] - res.position_m[0, 0]),
                   "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
@@ -52,24 +58,36 @@ print(json.dumps({"spans": n, "unknowns": system.n, "steps": len(res.t_s) - 1, "
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--spans", type=int, nargs="+", default=[13, 26, 52, 104])
+    ap.add_argument("--modes", nargs="+", choices=["whole", "window"], default=["whole", "window"])
     args = ap.parse_args()
     env = {**os.environ, **{v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                                               "NUMBA_NUM_THREADS")}}
-    rows = []
-    print(f"{'spans':>5s}{'unknowns':>10s}{'steps':>8s}{'build [s]':>10s}{'factor [s]':>11s}{'loop [s]':>10s}"
-          f"{'solve [s]':>10s}{'whole [s]':>10s}{'peak [MiB]':>11s}{'loop/m vs 13':>13s}")
+    rows: dict[tuple[int, str], dict] = {}
+    print(f"{'spans':>5s}{'mode':>8s}{'unknowns':>10s}{'steps':>8s}{'build [s]':>10s}{'factor [s]':>11s}"
+          f"{'loop [s]':>10s}{'solve [s]':>10s}{'whole [s]':>10s}{'peak [MiB]':>11s}{'loop/m vs 13':>13s}"
+          f"{'Fm, sd vs whole':>22s}")
+    first = None
     for n in args.spans:
-        out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n)], capture_output=True, text=True,
-                             check=True, env=env)
-        r = json.loads(out.stdout.strip().splitlines()[-1])
-        rows.append(r)
-        per_m = r["loop_s"] / r["travel_m"] / (rows[0]["loop_s"] / rows[0]["travel_m"])
-        print(f"{r['spans']:5d}{r['unknowns']:10d}{r['steps']:8d}{r['build_s']:10.2f}{r['factor_s']:11.2f}"
-              f"{r['loop_s']:10.2f}{r['solve_s']:10.2f}{r['whole_s']:10.2f}{r['peak_MiB']:11.1f}{per_m:12.2f}x")
-    if len(rows) > 1:
-        a, b = rows[0], rows[-1]
-        print(f"{b['spans']} spans against {a['spans']}: solve {b['solve_s'] / a['solve_s']:.1f}x for "
-              f"{b['travel_m'] / a['travel_m']:.1f}x the distance travelled")
+        for mode in args.modes:
+            out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), mode], capture_output=True,
+                                 text=True, check=True, env=env)
+            r = json.loads(out.stdout.strip().splitlines()[-1])
+            rows[n, mode] = r
+            first = first or r
+            per_m = r["loop_s"] / r["travel_m"] / (first["loop_s"] / first["travel_m"])
+            ref = rows.get((n, "whole"))
+            diff = (f"{100 * (r['Fm_N'] / ref['Fm_N'] - 1):+.5f}%, {100 * (r['sd_N'] / ref['sd_N'] - 1):+.5f}%"
+                    if ref is not None and mode == "window" else "")
+            print(f"{r['spans']:5d}{mode:>8s}{r['unknowns']:10d}{r['steps']:8d}{r['build_s']:10.2f}"
+                  f"{r['factor_s']:11.2f}{r['loop_s']:10.2f}{r['solve_s']:10.2f}{r['whole_s']:10.2f}"
+                  f"{r['peak_MiB']:11.1f}{per_m:12.2f}x{diff:>22s}", flush=True)
+    a = first
+    for mode in args.modes:
+        b = rows[args.spans[-1], mode]
+        if b is not a:
+            print(f"{b['spans']} spans ({mode}) against {a['spans']} spans ({a['mode']}): solve "
+                  f"{b['solve_s'] / a['solve_s']:.1f}x, loop {b['loop_s'] / a['loop_s']:.1f}x for "
+                  f"{b['travel_m'] / a['travel_m']:.1f}x the distance travelled")
 
 
 if __name__ == "__main__":

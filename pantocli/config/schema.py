@@ -719,8 +719,8 @@ class MovingWindow(_Frozen):
     whole line: the defaults keep the window statistics within 0.1 % (tests/validation/
     test_moving_window.py). The fast solver's option."""
 
-    behind_m: _within(0, 1e5) = Field(default=300.0, description="Line kept behind the last pantograph [m].")
-    ahead_m: _within(0, 1e5) = Field(default=300.0, description="Line kept ahead of the first pantograph [m].")
+    behind_m: _within(0, 1e5) = Field(default=400.0, description="Line kept behind the last pantograph [m].")
+    ahead_m: _within(0, 1e5) = Field(default=500.0, description="Line kept ahead of the first pantograph [m].")
 
     @model_validator(mode="after")
     def _long_enough(self) -> MovingWindow:
@@ -728,7 +728,7 @@ class MovingWindow(_Frozen):
             v = getattr(self, name)
             if v < MIN_WINDOW_M:
                 raise ValueError(f"{name}: {v:g} m is too short; allowed at least {MIN_WINDOW_M:g} m (a step's exact "
-                                 "contact and dropper columns reach some 20 m; 300 m is the tested default)")
+                                 "contact and dropper columns reach some 20 m; 400 m behind and 500 m ahead are the tested defaults)")
         return self
 
 

@@ -260,7 +260,7 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
     n = s0.cat.n
     mw = s0.config.run.moving_window
     if mw is None:
-        return kn.Window(lo=np.zeros(n_t, dtype=np.int64), hi=np.full(n_t, n, dtype=np.int64), Ab=U, Uf=U,
+        return kn.Window(lo=np.zeros(n_t, dtype=np.int64), hi=np.full(n_t, n, dtype=np.int64), Ab=U, Kb=U, Uf=U,
                          dinvf=dinv, at=np.zeros(2, dtype=np.int64))
     rx = row_positions_m(s0)
     if np.any(np.diff(rx) < 0.0):
@@ -276,15 +276,21 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
     hi = np.maximum.accumulate(np.clip(hi, 0, n)).astype(np.int64)
     lo = np.minimum(lo, np.maximum(hi - q, 0))
 
-    def band(s: System) -> NDArray[np.float64]:
-        A = (it.a0 * s.cat.M + it.w1 * (it.a1 * s.cat.C + s.cat.K)).tocsr()
+    def band(A: sp.spmatrix) -> NDArray[np.float64]:
         ab = np.zeros((n, BW + 1))
         for k in range(BW + 1):
             ab[k:, k] = A.diagonal(-k)
         return ab
 
-    Ab = band(s0) if U.ndim == 2 else _lanes([band(s) for s in lanes], G, L)
-    return kn.Window(lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), Ab=Ab, Uf=U, dinvf=dinv,
+    def bands(s: System) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return band(it.a0 * s.cat.M + it.w1 * (it.a1 * s.cat.C + s.cat.K)), band(s.cat.K)
+
+    if U.ndim == 2:
+        Ab, Kb = bands(s0)
+    else:
+        per = [bands(s) for s in lanes]
+        Ab, Kb = _lanes([a for a, _ in per], G, L), _lanes([k for _, k in per], G, L)
+    return kn.Window(lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), Ab=Ab, Kb=Kb, Uf=U, dinvf=dinv,
                      at=np.zeros(2, dtype=np.int64))
 
 

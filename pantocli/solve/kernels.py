@@ -61,10 +61,11 @@ outside (the far field at its static state: an approximation, stated and tested 
 whole line). ``A``'s leading block ``[0, hi)`` has the leading rows of the whole line's factor
 (exact); the block ``[lo, hi)`` differs from it in the rows just after ``lo``, which are
 refactorised when ``lo`` moves (:func:`patch_factor`: the recursion meets the whole line's rows to
-round-off within some 30 rows, and from there on they are used as they are). Rows that fall
-behind ``lo`` are released to the static state. The droppers in the active sets are those whose
-column lies inside the rows solved (a dropper across the edge is held taut). ``lo`` moves in
-steps of :data:`WINDOW_QUANTUM` rows.
+round-off within some 30 rows, and from there on they are used as they are). Rows ahead of ``hi``
+have not moved (d = 0); rows that fall behind ``lo`` are frozen where they are, at rest, and
+load the window through their stiffness coupling (:func:`update_rhs_forward`). The droppers in
+the active sets are those whose column lies inside the rows solved (a dropper across the edge
+is held taut). ``lo`` moves in steps of :data:`WINDOW_QUANTUM` rows.
 
 Stages of a step
 ----------------
@@ -138,10 +139,10 @@ Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc 
 # each lane's run (a faster lane leaves the line earlier: from then on it is carried, not solved)
 Records = namedtuple("Records", "force pen head sup iters fail end")
 # the rows solved at each step, [lo[t], hi[t]) (the whole line, or a moving window: see "Rows
-# solved" above); Ab (n, 6) / (G, n, 6, L) the band of A by rows (Ab[i, k] = A[i, i - k]); Uf, dinvf
-# the whole line's factor (cat.U and cat.dinv are patched at the window's start); at (2,) the
-# rows now patched: first row and count
-Window = namedtuple("Window", "lo hi Ab Uf dinvf at")
+# solved" above); Ab, Kb (n, 6) / (G, n, 6, L) the bands of A and K by rows (Ab[i, k] = A[i, i - k]);
+# Uf, dinvf the whole line's factor (cat.U and cat.dinv are patched at the window's start); at (2,)
+# the rows now patched: first row and count
+Window = namedtuple("Window", "lo hi Ab Kb Uf dinvf at")
 BAND = 5                # half-bandwidth of the catenary matrices (node-by-node [w_c, t_c, w_m, t_m])
 
 
@@ -357,14 +358,24 @@ def _lane_of(a, j, k, b):
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi):
-    """One pass over the rows ``[lo, hi)`` of group g (see the module docstring, stage 4).
+def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, Kb):
+    """One pass over the rows of group g (see the module docstring, stage 4): the state update
+    of the rows solved this step, ``[lo0, hi)``, and the right-hand side of the next step's,
+    ``[lo, hi)``.
 
     Reads the uncorrected solution ``u0`` from ``st.y``; applies the corrections
     ``sum_s csl[s] z_s - sum_p cpc[p] z_p``; updates the state (p, q; and s, acc, res for HHT)
     five rows ahead of the right-hand side, which needs rows i - 5 .. i + 5; writes the
     forward-swept right-hand side of the next step back into ``st.y``. With ``do_update`` False
     (the first step) the state is taken as it is.
+
+    Rows falling behind the window (``[lo0, lo)``) are frozen where they are: their deviation
+    stays in ``st.y`` (nothing writes rows before lo), their velocity and acceleration are zero
+    (p = q = 0), and the rows after lo carry their stiffness coupling as a load,
+    ``-w1 K[r, lo - 5:lo] d_frozen`` (``Kb``: K's band, as ``Window.Ab``). With p = q = 0 this is
+    exactly the term the frozen rows add to the window's equations. Freezing (not zeroing) leaves
+    no jump in the line at the window's edge, and an edge held still does no work on the waves
+    that reach it (a clamp dragged along a vibrating wire does, and set the run unstable).
     """
     a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
     w1 = 1.0 - alpha
@@ -384,7 +395,7 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi):
     kf = 0          # the next row of the static start's force (sorted rows)
     while kf < nf and cat.frow[kf] < lo:
         kf += 1
-    for j in range(lo, hi + BAND):
+    for j in range(lo0, hi + BAND):
         if j < hi and do_update:
             oj = o + j * L
             u1 = load(w, y, oj)
@@ -395,15 +406,24 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi):
             for k in range(npan):
                 if cor.zlo[k] <= j < cor.zhi[k]:
                     u1 = u1 - load(w, cor.cpc, k * B + g * L) * at_z(w, cor.zc, k, g, j)
-            acc = a0 * u1 - load(w, p, oj)
-            if hht:
-                v1 = load(w, st.s, oj) + (dt * gamma) * acc
-                store(st.s, oj, v1 + (dt * (1.0 - gamma)) * acc)
-                store(st.acc, oj, acc)
+            if j < lo:          # behind the next window: frozen at its deviation, at rest
+                store(y, oj, u1)
+                store(p, oj, zeros(w))
+                store(q, oj, zeros(w))
+                if hht:
+                    store(st.s, oj, zeros(w))
+                    store(st.acc, oj, zeros(w))
+                    store(st.res, oj, zeros(w))
             else:
-                v1 = a1 * u1 - load(w, q, oj)
-            store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
-            store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
+                acc = a0 * u1 - load(w, p, oj)
+                if hht:
+                    v1 = load(w, st.s, oj) + (dt * gamma) * acc
+                    store(st.s, oj, v1 + (dt * (1.0 - gamma)) * acc)
+                    store(st.acc, oj, acc)
+                else:
+                    v1 = a1 * u1 - load(w, q, oj)
+                store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
+                store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
         r = j - BAND
         if r >= lo:
             orr = o + r * L
@@ -426,6 +446,9 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi):
                 m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
                 d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
             b = (m0 + m1) + w1 * (d0 + d1)
+            if r < lo + BAND:    # the frozen rows' stiffness coupling
+                for k in range(r - lo + 1, min(BAND, r) + 1):
+                    b = b - w1 * at(w, Kb, g, r, k) * load(w, y, o + (r - k) * L)
             while kf < nf and cat.frow[kf] == r:
                 b = b + w1 * load(w, cat.fval, kf * B + g * L)
                 kf += 1
@@ -1005,20 +1028,6 @@ def _patch_factor(U, dinv, win, lo):
     return impl4
 
 
-@njit(cache=True)
-def release(st, hht, a, b):
-    """Rows ``[a, b)`` fall behind the window: back to the static state (d = v = acc = 0)."""
-    if b <= a:
-        return
-    st.y[:, a:b, :] = 0.0
-    st.p[:, a:b, :] = 0.0
-    st.q[:, a:b, :] = 0.0
-    if hht:
-        st.s[:, a:b, :] = 0.0
-        st.acc[:, a:b, :] = 0.0
-        st.res[:, a:b, :] = 0.0
-
-
 @njit(cache=True, fastmath=_FM, nogil=True)
 def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win):
     """Every step of every lane (stages 1-4 of the module docstring). Returns the number of steps
@@ -1030,7 +1039,8 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
     if n_t > 1 and win.lo[1] > 0:
         patch_factor(cat.U, cat.dinv, win, win.lo[1])
     for g in range(G):
-        update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, win.lo[min(1, n_t - 1)], win.hi[min(1, n_t - 1)])
+        lo1 = win.lo[min(1, n_t - 1)]
+        update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, lo1, lo1, win.hi[min(1, n_t - 1)], win.Kb)
     pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
         lo, hi = win.lo[step], win.hi[step]
@@ -1055,10 +1065,9 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
             apply_lane_contacts(st.y, cor.zc, cor.cpc, cor.zlb, cor.zhb)
             lo1 = win.lo[step + 1]
             if lo1 != lo:
-                release(st, hht, lo, lo1)
                 patch_factor(cat.U, cat.dinv, win, lo1)
             for g in range(G):
-                update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo1, win.hi[step + 1])
+                update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo, lo1, win.hi[step + 1], win.Kb)
             t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
             t5 = cycles()

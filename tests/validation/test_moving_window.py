@@ -8,9 +8,12 @@ Two kinds of claim, two kinds of test:
   exact: the patched factor equals SciPy's factor of the trailing block to round-off, and the
   lanes of a windowed batch equal their single windowed runs to the batch tests' 1e-9.
 - **The approximation.** Leaving the far field out changes the answer; the issue's criterion is
-  the window statistics within 0.1 % of the whole line's, which is the tolerance here (measured
-  with the defaults, 300 m either side: below 1e-7 relative on every statistic, in every case
-  below; a window of 100 m ahead misses sigma by 6.8 %, 150 m by 0.07 %).
+  the window statistics within 0.1 % of the whole line's, which is the tolerance here. Measured
+  with the defaults (400 m behind the last pantograph, 500 m ahead of the first): every statistic
+  equal to the whole line's within 2e-7 relative in every case below. Shorter windows miss: on
+  the seed line at 305 km/h 100 m ahead gives sigma 6.8 % off, 150 m 0.07 %; on the EN 50318
+  line at 250 km/h 300 m ahead 0.5 % (a statistic), two pantographs 300 m either side 0.7 %;
+  100 - 150 m behind 1 - 30 %.
 """
 
 from __future__ import annotations
@@ -50,21 +53,27 @@ def _agree(config: str, over: dict) -> None:
             assert abs(got - ref) <= WITHIN * abs(ref) + 1e-12, (name, got, ref)
 
 
+# the seed case on a line of 24 spans (1.2 km), the evaluation window over spans 11-12 (500 - 600 m):
+# the moving window (900 m) is cut from the line on both sides all through it
+SEED_LONG = {"catenary.n_spans": 24, "run.window_spans": [11, 12], "run.end_position_m": 700.0}
+EN50318_LONG = {"catenary.n_spans": 20, "run.window_spans": [9, 10], "run.end_position_m": 700.0}
+
+
 def test_the_default_window_gives_the_whole_lines_statistics():
-    # the seed case on a line of 20 spans (1 km): the window's 600 m is cut from it at every step
-    _agree("s50-1-305.yaml", {"catenary.n_spans": 20, "run.end_position_m": 600.0})
+    _agree("s50-1-305.yaml", SEED_LONG)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("config, over", [
-    ("s50-1-305.yaml", {"run.speeds_km_h": [410.0]}),
-    ("s50-1-305.yaml", {"run.integrator": "hht"}),
-    ("re330-330.yaml", {"run.end_position_m": 1000.0}),
-    ("en50318-multiple-traction.yaml", {"run.window_spans": [9, 10], "run.end_position_m": 900.0}),
-], ids=["410km_h", "hht", "re330", "two_pantographs"])
+    ("s50-1-305.yaml", {**SEED_LONG, "run.speeds_km_h": [410.0]}),
+    ("s50-1-305.yaml", {**SEED_LONG, "run.integrator": "hht"}),
+    ("en50318.yaml", {**EN50318_LONG, "run.speeds_km_h": [250.0]}),
+    ("en50318.yaml", {**EN50318_LONG, "run.speeds_km_h": [300.0]}),
+    ("en50318-multiple-traction.yaml", {"catenary.n_spans": 24, "run.window_spans": [12, 13],
+                                        "run.end_position_m": 1000.0}),
+], ids=["410km_h", "hht", "en50318_250km_h", "en50318_300km_h", "two_pantographs"])
 def test_the_default_window_at_other_speeds_integrators_lines_and_trains(config, over):
-    _agree(config, {"catenary.n_spans": 26 if config != "en50318-multiple-traction.yaml" else 20,
-                    "run.end_position_m": 650.0, **over})
+    _agree(config, over)
 
 
 def test_the_refactorised_rows_are_the_trailing_blocks_factor(tiny_path):
