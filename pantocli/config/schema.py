@@ -728,7 +728,8 @@ class MovingWindow(_Frozen):
             v = getattr(self, name)
             if v < MIN_WINDOW_M:
                 raise ValueError(f"{name}: {v:g} m is too short; allowed at least {MIN_WINDOW_M:g} m (a step's exact "
-                                 "contact and dropper columns reach some 20 m; 400 m behind and 500 m ahead are the tested defaults)")
+                                 "contact and dropper columns reach some 20 m; 400 m behind and 500 m ahead are the "
+                                 "tested defaults)")
         return self
 
 

@@ -99,7 +99,7 @@ from numba import njit
 from numba.extending import overload
 
 from pantocli.model.contact import contact_geometry
-from pantocli.solve.simd import absmax, cycles, load, splat, store, zeros
+from pantocli.solve.simd import absmax, absmin, cycles, load, maxabs, splat, store, zeros
 
 _FM = {"contract"}      # fused multiply-add only; no reassociation
 
@@ -358,10 +358,13 @@ def _lane_of(a, j, k, b):
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, Kb):
+def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, cap, Kb):
     """One pass over the rows of group g (see the module docstring, stage 4): the state update
-    of the rows solved this step, ``[lo0, hi)``, and the right-hand side of the next step's,
-    ``[lo, hi)``.
+    of the rows that moved this step, ``[lo0, hi)`` (none after hi has left its static start),
+    and the right-hand side of the next step from row lo, swept forward past hi until the swept
+    values have fallen below :data:`FRONT_TOL` of their peak for five rows (or to ``cap``, the end
+    of the line or of the moving window). Returns the next step's front: one past the last row
+    swept above FRONT_TOL of the peak, and at least hi (rows with a state of their own).
 
     Reads the uncorrected solution ``u0`` from ``st.y``; applies the corrections
     ``sum_s csl[s] z_s - sum_p cpc[p] z_p``; updates the state (p, q; and s, acc, res for HHT)
@@ -395,7 +398,12 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
     kf = 0          # the next row of the static start's force (sorted rows)
     while kf < nf and cat.frow[kf] < lo:
         kf += 1
-    for j in range(lo0, hi + BAND):
+    pk = zeros(w)       # the running peak of the rows with a state (lane by lane)
+    peak = 0.0
+    quiet = 0
+    last = hi - 1       # the last row swept above FRONT_TOL of the peak
+    front = cap
+    for j in range(lo0, cap + BAND):
         if j < hi and do_update:
             oj = o + j * L
             u1 = load(w, y, oj)
@@ -463,12 +471,33 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
             far = at(w, U, g, r, 5) * f5 + at(w, U, g, r, 4) * f4 + at(w, U, g, r, 3) * f3 \
                 + at(w, U, g, r, 2) * f2
             t = (b - far) - at(w, U, g, r, 1) * f1
+            if r < hi:
+                pk = maxabs(pk, t)      # off the chain of rows
+            else:
+                # the line ahead of the waves: what the implicit step spreads there decays row by
+                # row; below FRONT_TOL of the peak (under round-off of the rows in motion) it is
+                # zero, so the sweeps never run into subnormal numbers, and past hi + 5 (a zero
+                # right-hand side) five zero rows end the pass: the rest is at its static start
+                if r == hi or r == lo:
+                    peak = absmin(pk)       # the smallest lane's peak (a lane's own scale at most)
+                m = absmax(t)
+                if m <= FRONT_TOL * peak:
+                    t = zeros(w)
+                    quiet += 1
+                    if quiet >= BAND and r >= hi + BAND:
+                        front = max(hi, last + 1)
+                        store(y, orr, t)
+                        break
+                else:
+                    last = r
+                    quiet = 0
             store(y, orr, t)
             f5 = f4
             f4 = f3
             f3 = f2
             f2 = f1
             f1 = t
+    return front
 
 
 @njit(cache=True, fastmath=_FM)
@@ -619,6 +648,13 @@ def _contact_solve_impl(w, w_one, U, dinv, zp, starts, ends, zlb, zhb):
 # corrects. Without the cut the tail also runs through subnormal numbers, which cost some 100
 # cycles an operation (measured: the contact solve took 70 us instead of 26).
 TAIL = 1e-30
+
+# Below this fraction of the peak (the smallest lane's) a row of the forward-swept right-hand side
+# beyond the rows in motion is zero, and five such rows end the sweep (:func:`update_rhs_forward`):
+# 1e-18 lies below round-off of the rows in motion. What an implicit step spreads ahead of the
+# waves decays row by row; held exactly (the state is the deviation from the static start) it
+# would be swept to the end of the line at every step.
+FRONT_TOL = 1e-18
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
@@ -1038,19 +1074,25 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
     B = G * st.y.shape[2]
     if n_t > 1 and win.lo[1] > 0:
         patch_factor(cat.U, cat.dinv, win, win.lo[1])
+    # the rows in motion end at the front: at the start, the rows of the start's own force
+    lo1, cap1 = win.lo[min(1, n_t - 1)], win.hi[min(1, n_t - 1)]
+    hi = lo1 + 1
+    for k in range(cat.frow.shape[0]):
+        hi = max(hi, cat.frow[k] + 1)
+    hi = min(hi, cap1)
+    front = hi
     for g in range(G):
-        lo1 = win.lo[min(1, n_t - 1)]
-        update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, lo1, lo1, win.hi[min(1, n_t - 1)], win.Kb)
+        front = max(front, update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, lo1, lo1, hi, cap1, win.Kb))
     pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
-        lo, hi = win.lo[step], win.hi[step]
+        lo = win.lo[step]
         t0 = cycles()
         for g in range(G):
-            backward(w, cat.U, cat.dinv, st.y, g, lo, hi)
+            backward(w, cat.U, cat.dinv, st.y, g, lo, front)
         t1 = cycles()
         contact_columns(w, w_one, cat, geo, step, cor, rec.end)
         t2 = cycles()
-        nsl = active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi)
+        nsl = active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, win.hi[step])
         t3 = cycles()
         prof[0] += t1 - t0
         prof[1] += t2 - t1
@@ -1063,11 +1105,23 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
             return step + 1
         if step < n_t - 1:
             apply_lane_contacts(st.y, cor.zc, cor.cpc, cor.zlb, cor.zhb)
-            lo1 = win.lo[step + 1]
+            # the rows this step moved: up to the front, and wherever a contact's or a slack
+            # dropper's correction reaches
+            hi = front
+            for k in range(cor.zhi.shape[0]):
+                hi = max(hi, cor.zhi[k])
+                for b in range(B):
+                    hi = max(hi, cor.zhb[k, b])
+            for k in range(nsl):
+                hi = max(hi, cat.dhi[cor.sl[k]])
+            lo1, cap1 = win.lo[step + 1], win.hi[step + 1]
+            hi = min(hi, cap1)
             if lo1 != lo:
                 patch_factor(cat.U, cat.dinv, win, lo1)
+            front = hi
             for g in range(G):
-                update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo, lo1, win.hi[step + 1], win.Kb)
+                front = max(front, update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo, lo1, hi, cap1,
+                                                      win.Kb))
             t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
             t5 = cycles()

@@ -270,6 +270,47 @@ def absmax(typingctx, v):
 
 
 @intrinsic
+def maxabs(typingctx, acc, v):
+    """Lane by lane ``max(acc, |v|)``: a running peak kept off a sweep's chain of rows."""
+    if not (isinstance(acc, LanesType) and isinstance(v, LanesType) and acc.w == v.w):
+        return None
+    w = v.w
+
+    def codegen(context, builder, sig, args):
+        h = min(w, _HALF)
+        vt = _vty(h)
+        fabs = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vt, [vt]), f"llvm.fabs.v{h}f64")
+        out = []
+        for a, x in zip(_parts(builder, args[0], w), _parts(builder, args[1], w), strict=True):
+            ax = builder.call(fabs, [x])
+            out.append(builder.select(builder.fcmp_ordered(">", ax, a), ax, a))
+        return _join(builder, out, w)
+
+    return acc(acc, v), codegen
+
+
+@intrinsic
+def absmin(typingctx, v):
+    """The smallest ``|lane|`` of ``v`` (NaN lanes ignored): the smallest of the lanes' peaks, so
+    that a lane's tolerance is never set by another lane's (a diverging one's) size."""
+    if not isinstance(v, LanesType):
+        return None
+    w = v.w
+
+    def codegen(context, builder, sig, args):
+        fabs = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]),
+                                              "llvm.fabs.f64")
+        out = ir.Constant(ir.DoubleType(), float("inf"))
+        for part in _parts(builder, args[0], w):
+            for e in range(min(w, _HALF)):
+                x = builder.call(fabs, [builder.extract_element(part, ir.Constant(_I32, e))])
+                out = builder.select(builder.fcmp_ordered("<", x, out), x, out)
+        return out
+
+    return types.float64(v), codegen
+
+
+@intrinsic
 def cycles(typingctx):
     """The processor's cycle counter (``llvm.readcyclecounter``: the time-stamp counter on x86; 0
     where the target has none). For the stage breakdown of the time loop, a few tens of cycles
@@ -283,4 +324,4 @@ def cycles(typingctx):
     return types.int64(), codegen
 
 
-__all__ = ["LaneWidth", "LanesType", "absmax", "cycles", "load", "splat", "store", "zeros"]
+__all__ = ["LaneWidth", "LanesType", "absmax", "absmin", "cycles", "load", "maxabs", "splat", "store", "zeros"]

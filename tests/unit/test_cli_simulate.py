@@ -35,6 +35,21 @@ def test_simulate_writes_time_history_and_summary(tiny_path, tmp_path):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
+def test_simulate_with_a_moving_window(tiny_path, tmp_path):
+    # eight spans of 60 m, windows of 60 m either side: the run says what it solved and records it
+    res = CliRunner().invoke(main, ["simulate", str(tiny_path), "--set", "catenary.n_spans=8", "--set",
+                                    "run.window_spans=[4,5]", "--set", "run.moving_window={behind_m: 60, ahead_m: 80}",
+                                    "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    assert "solving 60 m behind to 80 m ahead of the pantographs (moving window)" in res.output
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["config"]["run"]["moving_window"] == {"behind_m": 60.0, "ahead_m": 80.0}
+    whole = CliRunner().invoke(main, ["simulate", str(tiny_path), "--set", "catenary.n_spans=8", "--set",
+                                      "run.window_spans=[4,5]", "--out", str(tmp_path / "whole")])
+    assert whole.exit_code == 0 and "moving window" not in whole.output
+    assert json.loads((tmp_path / "whole" / "summary.json").read_text())["config"]["run"]["moving_window"] is None
+
+
 def test_several_speeds_and_pantographs(tiny_path, tmp_path):
     res = CliRunner().invoke(main, ["simulate", str(tiny_path), "--speed-km-h", "200", "--speed-km-h", "250",
                                     "--set", "train.pantograph_offsets_m=[0, 30]", "--out", str(tmp_path)])

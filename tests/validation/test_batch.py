@@ -3,7 +3,9 @@
 The lanes of a batch run the same compiled stages as a single run (the batch of one), each with its
 own active set; only the order of a few operations differs (vector against scalar code), so a lane
 must equal its single run to round-off. The bound is the issue's, 1e-9 relative to the largest
-contact force (seen: 0, the lanes agree bit for bit on these cases).
+contact force (seen: 0, bit for bit, until the sweeps stopped at the line's front, below 1e-18
+of the smallest lane's peak: a lane now sweeps as far as the batch's front, so it carries values
+its single run dropped, far below round-off).
 """
 
 from __future__ import annotations
@@ -121,7 +123,8 @@ def test_a_diverging_lane_fails_alone(tiny_path):
     assert isinstance(lanes[1], ConvergenceError)
     assert "diverged" in str(lanes[1])
     for sys_, lane in ((good[0], lanes[0]), (good[1], lanes[2])):
-        assert np.array_equal(lane.contact_force_N, simulate_fast(sys_).contact_force_N)
+        one = simulate_fast(sys_).contact_force_N
+        assert np.max(np.abs(lane.contact_force_N - one)) <= REL * np.max(np.abs(one))
 
 
 def test_a_lane_without_static_start_fails_alone(tiny_path):
@@ -129,7 +132,8 @@ def test_a_lane_without_static_start_fails_alone(tiny_path):
     bad = dataclasses.replace(good, contact_stiffness_N_m=-1e5)   # no consistent contact state
     lanes = simulate_batch([bad, good])
     assert isinstance(lanes[0], ConvergenceError)
-    assert np.array_equal(lanes[1].contact_force_N, simulate_fast(good).contact_force_N)
+    one = simulate_fast(good).contact_force_N
+    assert np.max(np.abs(lanes[1].contact_force_N - one)) <= REL * np.max(np.abs(one))
 
 
 def test_batch_agrees_with_reference(tiny_path):

@@ -10,7 +10,7 @@ Two kinds of claim, two kinds of test:
 - **The approximation.** Leaving the far field out changes the answer; the issue's criterion is
   the window statistics within 0.1 % of the whole line's, which is the tolerance here. Measured
   with the defaults (400 m behind the last pantograph, 500 m ahead of the first): every statistic
-  equal to the whole line's within 2e-7 relative in every case below. Shorter windows miss: on
+  equal to the whole line's within 5e-7 relative in every case below. Shorter windows miss: on
   the seed line at 305 km/h 100 m ahead gives sigma 6.8 % off, 150 m 0.07 %; on the EN 50318
   line at 250 km/h 300 m ahead 0.5 % (a statistic), two pantographs 300 m either side 0.7 %;
   100 - 150 m behind 1 - 30 %.

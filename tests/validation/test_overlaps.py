@@ -84,8 +84,10 @@ def test_mirror_symmetric_overlap_gives_mirrored_shares(tmp_path):
 
 def test_a_wire_raised_far_above_changes_nothing(tmp_path):
     """Section B raised 2 m everywhere (supports, droppers, anchors): the head never reaches it; the
-    run equals section A's alone to the last bit (the blocks of the line's matrices are
-    independent, so every operation on A's unknowns is the same)."""
+    run equals section A's alone (the blocks of the line's matrices are independent). To the bit
+    until the fast solver's sweeps stopped at the line's front (below 1e-18 of the peak, a peak
+    over both sections' rows): now within 1e-9 relative, the batch tests' bound for what is
+    round-off."""
     line = _line()
     b = line["sections"][1]["catenary"]
     for span in b["spans"]:
@@ -101,9 +103,10 @@ def test_a_wire_raised_far_above_changes_nothing(tmp_path):
     alone = load_config(tmp_path / "alone.yaml")
     ra, rb = simulate_fast(build_system(alone, V)), simulate_fast(build_system(both, V))
     assert rb.wire_force_N[:, 0, 1].max() == 0.0
-    np.testing.assert_array_equal(rb.contact_force_N, ra.contact_force_N)
-    np.testing.assert_array_equal(rb.head_displacement_m, ra.head_displacement_m)
-    np.testing.assert_array_equal(rb.support_height_m[:, :len(ra.support_x_m)], ra.support_height_m)
+    scale = np.max(np.abs(ra.contact_force_N))
+    assert np.max(np.abs(rb.contact_force_N - ra.contact_force_N)) <= 1e-9 * scale
+    np.testing.assert_allclose(rb.head_displacement_m, ra.head_displacement_m, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rb.support_height_m[:, :len(ra.support_x_m)], ra.support_height_m, rtol=0, atol=1e-12)
 
 
 @pytest.fixture(scope="module")
