@@ -257,6 +257,7 @@ def backward(w, U, dinv, y, g, lo, hi):
     """
     n, L = y.shape[1], y.shape[2]
     o = g * n * L
+    lo = max(lo, 0)     # rows are never negative: lets the compiler drop negative-index checks
     c5 = zeros(w)
     c4 = zeros(w)
     c3 = zeros(w)
@@ -386,6 +387,8 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
     n, L = y.shape[1], y.shape[2]
     B = y.shape[0] * L
     o = g * n * L
+    lo0 = max(lo0, 0)   # rows are never negative: lets the compiler drop negative-index checks
+    lo = max(lo, 0)
     cols, Mv, Cv, U = cat.cols, cat.Mv, cat.Cv, cat.U
     K = cols.shape[1]
     npan = cor.cpc.shape[0]
@@ -434,6 +437,7 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
                 store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
         r = j - BAND
         if r >= lo:
+            r = max(r, 0)       # the same row (lo >= 0), known not negative: no negative-index checks
             orr = o + r * L
             # M p + w1 C q over the row's entries, in four partial sums: one running sum would be
             # a chain of 2 K dependent multiply-adds (measured 1.3x slower for the whole pass)
