@@ -50,8 +50,10 @@ The catenary's unknowns are carried as their deviation ``d = u - u_s`` from the 
 ``b = M p + w1 C q + w1 f_nl(u_s) - alpha r`` with p, q of d: the constant load is replaced by the
 static start's own nonlinear force (the heads' contact at their start positions, a few rows:
 ``frow``, ``fval``), the droppers' extensions start from their static values (``e0``) and a head's
-penetration reads the wire at ``u_s + d`` (``us``). The line ahead of the waves and far behind
-them is exactly zero, which is what lets a step solve only the rows in motion.
+penetration reads the wire at ``u_s + d`` (``us``). The line ahead of the waves stays at zero
+(to round-off: an implicit step spreads a decaying tail ahead, which each forward sweep drops
+below ``FRONT_TOL`` of its scale, the line's front), which is what lets a step skip the rows not
+yet in motion and a moving window hold the far field at its static state.
 
 Rows solved
 -----------
@@ -653,7 +655,7 @@ def _contact_solve_impl(w, w_one, U, dinv, zp, starts, ends, zlb, zhb):
 # cycles an operation (measured: the contact solve took 70 us instead of 26).
 TAIL = 1e-30
 
-# Below this fraction of the peak (the smallest lane's) a row of the forward-swept right-hand side
+# Below this fraction of the scale (the smallest lane's peak) a row of the forward-swept right-hand side
 # beyond the rows in motion is zero, and five such rows end the sweep (:func:`update_rhs_forward`):
 # 1e-18 lies below round-off of the rows in motion. What an implicit step spreads ahead of the
 # waves decays row by row; held exactly (the state is the deviation from the static start) it
