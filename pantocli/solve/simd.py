@@ -248,25 +248,30 @@ def _neg(a):
     return None
 
 
+def _abs_reduction(w: int, cmp: str, start: float):
+    """Codegen of a reduction of ``|lane|`` over the lanes of a Lanes(w) value: the lane that
+    compares ``cmp`` (">" largest, "<" smallest) against the running one, from ``start`` (an
+    ordered comparison: NaN lanes are ignored)."""
+
+    def codegen(context, builder, sig, args):
+        fabs = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]),
+                                              "llvm.fabs.f64")
+        out = ir.Constant(ir.DoubleType(), start)
+        for part in _parts(builder, args[0], w):
+            for e in range(min(w, _HALF)):
+                x = builder.call(fabs, [builder.extract_element(part, ir.Constant(_I32, e))])
+                out = builder.select(builder.fcmp_ordered(cmp, x, out), x, out)
+        return out
+
+    return codegen
+
+
 @intrinsic
 def absmax(typingctx, v):
     """The largest ``|lane|`` of ``v`` (NaN lanes are ignored by the comparison)."""
     if not isinstance(v, LanesType):
         return None
-    w = v.w
-
-    def codegen(context, builder, sig, args):
-        fabs = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]),
-                                              "llvm.fabs.f64")
-        out = ir.Constant(ir.DoubleType(), 0.0)
-        h = min(w, _HALF)
-        for part in _parts(builder, args[0], w):
-            for e in range(h):
-                x = builder.call(fabs, [builder.extract_element(part, ir.Constant(_I32, e))])
-                out = builder.select(builder.fcmp_ordered(">", x, out), x, out)
-        return out
-
-    return types.float64(v), codegen
+    return types.float64(v), _abs_reduction(v.w, ">", 0.0)
 
 
 @intrinsic
@@ -295,19 +300,7 @@ def absmin(typingctx, v):
     that a lane's tolerance is never set by another lane's (a diverging one's) size."""
     if not isinstance(v, LanesType):
         return None
-    w = v.w
-
-    def codegen(context, builder, sig, args):
-        fabs = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]),
-                                              "llvm.fabs.f64")
-        out = ir.Constant(ir.DoubleType(), float("inf"))
-        for part in _parts(builder, args[0], w):
-            for e in range(min(w, _HALF)):
-                x = builder.call(fabs, [builder.extract_element(part, ir.Constant(_I32, e))])
-                out = builder.select(builder.fcmp_ordered("<", x, out), x, out)
-        return out
-
-    return types.float64(v), codegen
+    return types.float64(v), _abs_reduction(v.w, "<", float("inf"))
 
 
 @intrinsic
