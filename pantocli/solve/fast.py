@@ -261,7 +261,7 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
     mw = s0.config.run.moving_window
     if mw is None:
         return kn.Window(lo=np.zeros(n_t, dtype=np.int64), hi=np.full(n_t, n, dtype=np.int64), Ab=U, Kb=U, Uf=U,
-                         dinvf=dinv, at=np.zeros(2, dtype=np.int64))
+                         dinvf=dinv, at=np.zeros(2, dtype=np.int64), cpl=np.zeros((G, BW, L)))
     rx = row_positions_m(s0)
     if np.any(np.diff(rx) < 0.0):
         raise ValueError("simulate_batch: run.moving_window on a line whose unknowns do not run along it in one "
@@ -291,7 +291,7 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
         per = [bands(s) for s in lanes]
         Ab, Kb = _lanes([a for a, _ in per], G, L), _lanes([k for _, k in per], G, L)
     return kn.Window(lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), Ab=Ab, Kb=Kb, Uf=U, dinvf=dinv,
-                     at=np.zeros(2, dtype=np.int64))
+                     at=np.zeros(2, dtype=np.int64), cpl=np.zeros((G, BW, L)))
 
 
 def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = None) \

@@ -143,8 +143,9 @@ Records = namedtuple("Records", "force pen head sup iters fail end")
 # the rows solved at each step, [lo[t], hi[t]) (the whole line, or a moving window: see "Rows
 # solved" above); Ab, Kb (n, 6) / (G, n, 6, L) the bands of A and K by rows (Ab[i, k] = A[i, i - k]);
 # Uf, dinvf the whole line's factor (cat.U and cat.dinv are patched at the window's start); at (2,)
-# the rows now patched: first row and count
-Window = namedtuple("Window", "lo hi Ab Kb Uf dinvf at")
+# the rows now patched: first row and count; cpl (G, BAND, L) the frozen rows' stiffness coupling
+# into the window's first five rows (:func:`freeze_rows`)
+Window = namedtuple("Window", "lo hi Ab Kb Uf dinvf at cpl")
 BAND = 5                # half-bandwidth of the catenary matrices (node-by-node [w_c, t_c, w_m, t_m])
 
 
@@ -360,10 +361,60 @@ def _lane_of(a, j, k, b):
 # the fused pass: corrections, state update, right-hand side, forward sweep
 
 
+@njit(cache=True, inline="always")
+def corrected(w, y, oj, j, g, B, cat, cor, nsl, npan):
+    """Row j's solution ``u1``: the uncorrected ``u0`` in ``st.y`` plus the corrections of the slack
+    droppers and the contacts (stage 4)."""
+    L = y.shape[2]
+    u1 = load(w, y, oj)
+    for k in range(nsl):
+        s_ = cor.sl[k]
+        if cat.dlo[s_] <= j < cat.dhi[s_]:
+            u1 = u1 + load(w, cor.csl, k * B + g * L) * at_z(w, cat.Zd, s_, g, j - cat.dlo[s_])
+    for k in range(npan):
+        if cor.zlo[k] <= j < cor.zhi[k]:
+            u1 = u1 - load(w, cor.cpc, k * B + g * L) * at_z(w, cor.zc, k, g, j)
+    return u1
+
+
 @njit(cache=True, fastmath=_FM, inline="never")
-def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, cap, Kb):
+def freeze_rows(w, g, do_update, hht, cat, st, cor, nsl, lo0, lo, hi, Kb, cpl):
+    """The rows falling behind the moving window this step, ``[lo0, lo)``: frozen where they are.
+    Their deviation stays in ``st.y`` (nothing writes rows before lo again), their velocity and
+    acceleration are zero (p = q = 0), and the window's first five rows carry their stiffness
+    coupling as a load, ``-w1 K[r, lo - 5:lo] d_frozen`` (``Kb``: K's band, as ``Window.Ab``),
+    computed here into ``cpl[g]`` (constant until the window moves again). With p = q = 0 this is
+    exactly the term the frozen rows add to the window's equations. Freezing (not zeroing) leaves
+    no jump in the line at the window's edge, and an edge held still does no work on the waves
+    that reach it (a clamp dragged along a vibrating wire does, and set the run unstable)."""
+    y, p, q = st.y, st.p, st.q
+    n, L = y.shape[1], y.shape[2]
+    B = y.shape[0] * L
+    o = g * n * L
+    npan = cor.cpc.shape[0]
+    lo0 = max(lo0, 0)
+    if do_update:
+        for j in range(lo0, min(lo, hi)):
+            oj = o + j * L
+            store(y, oj, corrected(w, y, oj, j, g, B, cat, cor, nsl, npan))
+            store(p, oj, zeros(w))
+            store(q, oj, zeros(w))
+            if hht:
+                store(st.s, oj, zeros(w))
+                store(st.acc, oj, zeros(w))
+                store(st.res, oj, zeros(w))
+    for i in range(BAND):
+        r = lo + i
+        t = zeros(w)
+        for k in range(i + 1, min(BAND, r) + 1):
+            t = t + at(w, Kb, g, r, k) * load(w, y, o + (r - k) * L)
+        store(cpl, (g * BAND + i) * L, t)
+
+
+@njit(cache=True, fastmath=_FM, inline="never")
+def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi, cap, cpl):
     """One pass over the rows of group g (see the module docstring, stage 4): the state update
-    of the rows that moved this step, ``[lo0, hi)`` (none after hi has left its static start),
+    of the rows that moved this step, ``[lo, hi)`` (none after hi has left its static start),
     and the right-hand side of the next step from row lo, swept forward past hi until the swept
     values have fallen below :data:`FRONT_TOL` of their peak for five rows (or to ``cap``, the end
     of the line or of the moving window). Returns the next step's front: one past the last row
@@ -373,15 +424,8 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
     ``sum_s csl[s] z_s - sum_p cpc[p] z_p``; updates the state (p, q; and s, acc, res for HHT)
     five rows ahead of the right-hand side, which needs rows i - 5 .. i + 5; writes the
     forward-swept right-hand side of the next step back into ``st.y``. With ``do_update`` False
-    (the first step) the state is taken as it is.
-
-    Rows falling behind the window (``[lo0, lo)``) are frozen where they are: their deviation
-    stays in ``st.y`` (nothing writes rows before lo), their velocity and acceleration are zero
-    (p = q = 0), and the rows after lo carry their stiffness coupling as a load,
-    ``-w1 K[r, lo - 5:lo] d_frozen`` (``Kb``: K's band, as ``Window.Ab``). With p = q = 0 this is
-    exactly the term the frozen rows add to the window's equations. Freezing (not zeroing) leaves
-    no jump in the line at the window's edge, and an edge held still does no work on the waves
-    that reach it (a clamp dragged along a vibrating wire does, and set the run unstable).
+    (the first step) the state is taken as it is. Rows behind a moving window's start lo are
+    :func:`freeze_rows`' (called first): their coupling into rows lo .. lo + 4 is ``cpl[g]``.
     """
     a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
     w1 = 1.0 - alpha
@@ -389,8 +433,7 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
     n, L = y.shape[1], y.shape[2]
     B = y.shape[0] * L
     o = g * n * L
-    lo0 = max(lo0, 0)   # rows are never negative: lets the compiler drop negative-index checks
-    lo = max(lo, 0)
+    lo = max(lo, 0)     # rows are never negative: lets the compiler drop negative-index checks
     cols, Mv, Cv, U = cat.cols, cat.Mv, cat.Cv, cat.U
     K = cols.shape[1]
     npan = cor.cpc.shape[0]
@@ -408,35 +451,19 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
     quiet = 0
     last = hi - 1       # the last row swept above FRONT_TOL of the peak
     front = cap
-    for j in range(lo0, cap + BAND):
+    for j in range(lo, cap + BAND):
         if j < hi and do_update:
             oj = o + j * L
-            u1 = load(w, y, oj)
-            for k in range(nsl):
-                s_ = cor.sl[k]
-                if cat.dlo[s_] <= j < cat.dhi[s_]:
-                    u1 = u1 + load(w, cor.csl, k * B + g * L) * at_z(w, cat.Zd, s_, g, j - cat.dlo[s_])
-            for k in range(npan):
-                if cor.zlo[k] <= j < cor.zhi[k]:
-                    u1 = u1 - load(w, cor.cpc, k * B + g * L) * at_z(w, cor.zc, k, g, j)
-            if j < lo:          # behind the next window: frozen at its deviation, at rest
-                store(y, oj, u1)
-                store(p, oj, zeros(w))
-                store(q, oj, zeros(w))
-                if hht:
-                    store(st.s, oj, zeros(w))
-                    store(st.acc, oj, zeros(w))
-                    store(st.res, oj, zeros(w))
+            u1 = corrected(w, y, oj, j, g, B, cat, cor, nsl, npan)
+            acc = a0 * u1 - load(w, p, oj)
+            if hht:
+                v1 = load(w, st.s, oj) + (dt * gamma) * acc
+                store(st.s, oj, v1 + (dt * (1.0 - gamma)) * acc)
+                store(st.acc, oj, acc)
             else:
-                acc = a0 * u1 - load(w, p, oj)
-                if hht:
-                    v1 = load(w, st.s, oj) + (dt * gamma) * acc
-                    store(st.s, oj, v1 + (dt * (1.0 - gamma)) * acc)
-                    store(st.acc, oj, acc)
-                else:
-                    v1 = a1 * u1 - load(w, q, oj)
-                store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
-                store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
+                v1 = a1 * u1 - load(w, q, oj)
+            store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
+            store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
         r = j - BAND
         if r >= lo:
             r = max(r, 0)       # the same row (lo >= 0), known not negative: no negative-index checks
@@ -461,8 +488,7 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo0, lo, hi, 
                 d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
             b = (m0 + m1) + w1 * (d0 + d1)
             if r < lo + BAND:    # the frozen rows' stiffness coupling
-                for k in range(r - lo + 1, min(BAND, r) + 1):
-                    b = b - w1 * at(w, Kb, g, r, k) * load(w, y, o + (r - k) * L)
+                b = b - w1 * load(w, cpl, (g * BAND + r - lo) * L)
             while kf < nf and cat.frow[kf] == r:
                 b = b + w1 * load(w, cat.fval, kf * B + g * L)
                 kf += 1
@@ -1088,7 +1114,8 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
     hi = min(hi, cap1)
     front = hi
     for g in range(G):
-        front = max(front, update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, lo1, lo1, hi, cap1, win.Kb))
+        freeze_rows(w, g, False, hht, cat, st, cor, 0, lo1, lo1, hi, win.Kb, win.cpl)
+        front = max(front, update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, lo1, hi, cap1, win.cpl))
     pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
         lo = win.lo[step]
@@ -1126,8 +1153,9 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
                 patch_factor(cat.U, cat.dinv, win, lo1)
             front = hi
             for g in range(G):
-                front = max(front, update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo, lo1, hi, cap1,
-                                                      win.Kb))
+                if lo1 != lo:
+                    freeze_rows(w, g, True, hht, cat, st, cor, nsl, lo, lo1, hi, win.Kb, win.cpl)
+                front = max(front, update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo1, hi, cap1, win.cpl))
             t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
             t5 = cycles()
