@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from pantocli.config.schema import SimulationConfig
 from pantocli.post.statistics import EN50119_MAX_N, window_m
@@ -138,28 +139,38 @@ def main_effects_figure(model: dict[str, Any], at: np.ndarray | None = None) -> 
 
 
 def contour_figure(model: dict[str, Any], optimum: dict[str, float] | None = None) -> Figure:
-    """Contours of the surface over every pair of factors, the others at the optimum (or centre)."""
+    """Contours of the surface over every pair of factors, the others at the optimum (or centre),
+    on one colour scale (the same colour is the same value in every panel, so the pairs that move
+    the response most stand out; one colour bar: half the axes to draw of a bar per panel)."""
     names, lo, hi = model["factors"], np.array(model["low"]), np.array(model["high"])
     base = (lo + hi) / 2 if not optimum else np.array([optimum[n] for n in names])
     pairs = list(itertools.combinations(range(len(names)), 2))
     cols = min(5, len(pairs))
     rows = int(np.ceil(len(pairs) / cols))
-    fig, axes = _fig((3.2 * cols, 3.0 * rows), rows, cols, squeeze=False)
+    fig, axes = _fig((3.2 * cols + 0.8, 3.0 * rows), rows, cols, squeeze=False)
     for ax in axes.ravel()[len(pairs):]:
         ax.axis("off")
-    for ax, (i, j) in zip(axes.ravel(), pairs, strict=False):
-        xi, xj = np.linspace(lo[i], hi[i], 40), np.linspace(lo[j], hi[j], 40)
-        gi, gj = np.meshgrid(xi, xj)
+    grids = []
+    for i, j in pairs:
+        gi, gj = np.meshgrid(np.linspace(lo[i], hi[i], 40), np.linspace(lo[j], hi[j], 40))
         pts = np.tile(base, (gi.size, 1))
         pts[:, i], pts[:, j] = gi.ravel(), gj.ravel()
-        cs = ax.contourf(gi, gj, _predict(model, pts).reshape(gi.shape), levels=14, cmap="viridis")
-        fig.colorbar(cs, ax=ax, shrink=0.8)
+        grids.append((gi, gj, _predict(model, pts).reshape(gi.shape)))
+    zlo, zhi = min(float(z.min()) for *_, z in grids), max(float(z.max()) for *_, z in grids)
+    levels = np.linspace(zlo, zhi, 15) if zhi > zlo else 14
+    cs = None
+    for ax, (i, j), (gi, gj, z) in zip(axes.ravel(), pairs, grids, strict=False):
+        cs = ax.contourf(gi, gj, z, levels=levels, cmap="viridis")
         if optimum:
             ax.plot(optimum[names[i]], optimum[names[j]], "r*", ms=12, mec="w")
         ax.set_xlabel(names[i])
         ax.set_ylabel(names[j])
+        ax.xaxis.set_major_locator(MaxNLocator(4))
     fig.suptitle(f"{model['response']} over pairs of factors" + (" (optimum marked)" if optimum else ""))
-    fig.tight_layout()
+    right = 1.0 - 1.2 / fig.get_figwidth()     # 1.2 in at the right for the colour bar and its labels
+    fig.tight_layout(rect=(0.0, 0.0, right, 1.0))
+    if cs is not None:
+        fig.colorbar(cs, cax=fig.add_axes((right, 0.12, 0.15 / fig.get_figwidth(), 0.76)), label=model["response"])
     return fig
 
 

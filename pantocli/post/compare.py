@@ -29,8 +29,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize_scalar
-from scipy.signal import welch
 
 from pantocli.errors import ConfigError
 from pantocli.post.filters import butter_sos, sosfiltfilt
@@ -128,6 +126,9 @@ def align(model_x: NDArray, model_f: NDArray, rec_x: NDArray, rec_f: NDArray, sp
         den = np.sqrt(np.dot(r, r) * np.dot(m, m))
         return -float(np.dot(r, m) / den) if den > 0 else 0.0
 
+    # deferred: scipy.optimize (0.5 s) loads only where a record is aligned, not with every study worker
+    from scipy.optimize import minimize_scalar
+
     res = minimize_scalar(neg_corr, bounds=(coarse - GRID_M, coarse + GRID_M), method="bounded",
                           options={"xatol": 1e-6})
     return float(res.x), -float(res.fun)
@@ -147,6 +148,8 @@ def stats_of(pos: NDArray, raw: NDArray, filt: NDArray, valid: NDArray, a: float
 def welch_psd(x: NDArray, fs: float) -> tuple[NDArray, NDArray]:
     """Welch's PSD with segments of half the record (Hann, half overlap: three averages), which
     keeps a resolution of about 2 fs / n for the short windows of a contact-force evaluation."""
+    # deferred: scipy.signal (0.8 s) loads only where a spectrum is asked for, not with every study worker
+    from scipy.signal import welch
 
     n = max(8, (len(x) // 2) & ~1)
     return welch(x - np.mean(x), fs=fs, nperseg=min(n, len(x)))

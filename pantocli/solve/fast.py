@@ -99,31 +99,62 @@ def factorise(system: System, it: Integrator) -> Factor:
     for k in range(1, BW + 1):
         U[k:n, k] = Lab[k, : n - k] / diag[: n - k]
     nd = len(cat.dropper_m)
-    # the dropper columns a chunk at a time, each kept on its support only: memory and the kept
-    # columns grow with the line's length, not with its square (a dense (n, nd) block was 350 MB
-    # at 104 spans)
+    # the dropper columns a chunk of neighbouring droppers at a time, each chunk solved on its own
+    # rows only and each column kept on its support: time, memory and the kept columns grow with
+    # the line's length, not with its square (a dense (n, nd) block was 350 MB at 104 spans, and
+    # solving every chunk over the whole line 3.1 s of its factorisation)
     lo = np.zeros(nd, dtype=np.int64)
     hi = np.zeros(nd, dtype=np.int64)
     DZ = np.zeros((nd, nd))
-    parts: list[NDArray[np.float64]] = []
+    parts: list[NDArray[np.float64]] = [np.zeros(0)] * nd
+    dm, dc = np.asarray(cat.dropper_m), np.asarray(cat.dropper_c)
+    order = np.argsort(np.minimum(dm, dc), kind="stable")
     for c0 in range(0, nd, _CHUNK):
-        c1 = min(nd, c0 + _CHUNK)
-        rhs = np.zeros((n, c1 - c0))
-        rhs[cat.dropper_m[c0:c1], np.arange(c1 - c0)] = 1.0
-        rhs[cat.dropper_c[c0:c1], np.arange(c1 - c0)] = -1.0
-        Z = sla.cho_solve_banded((Lab, True), rhs)
+        idx = order[c0:c0 + _CHUNK]
+        a, b, Z = _local_columns(Lab, dm[idx], dc[idx], n)
         big = np.abs(Z) > kn.TAIL * np.max(np.abs(Z), axis=0, keepdims=True)
         Z = np.where(big, Z, 0.0)
-        DZ[:, c0:c1] = Z[cat.dropper_m, :] - Z[cat.dropper_c, :]
-        lo[c0:c1] = np.argmax(big, axis=0)
-        hi[c0:c1] = n - np.argmax(big[::-1, :], axis=0)
-        parts += [Z[lo[j]:hi[j], j - c0].copy() for j in range(c0, c1)]
+        near = ((dm >= a) & (dm < b)) & ((dc >= a) & (dc < b))
+        DZ[np.ix_(near, idx)] = Z[dm[near] - a, :] - Z[dc[near] - a, :]
+        lo[idx] = a + np.argmax(big, axis=0)
+        hi[idx] = b - np.argmax(big[::-1, :], axis=0)
+        for k, j in enumerate(idx):
+            parts[j] = Z[lo[j] - a:hi[j] - a, k].copy()
     Zd = np.zeros((nd, max([len(z) for z in parts], default=1)))
     for j, z in enumerate(parts):
         Zd[j, :len(z)] = z
     return Factor(U=U, dinv=1.0 / diag**2, Zd=Zd, lo=lo, hi=hi, DZ=DZ)
 
 
+def _local_columns(Lab: NDArray[np.float64], dm: NDArray[np.int64], dc: NDArray[np.int64], n: int) \
+        -> tuple[int, int, NDArray[np.float64]]:
+    """Columns ``A^-1 (e_dm - e_dc)`` of some neighbouring droppers on rows ``[a, b)`` around them,
+    from the whole line's Cholesky factor (``Lab``, banded lower): the forward solve is exact from
+    the first row with a load (the rows before it are zero), and the rows past b are left out of the
+    backward solve once the columns there are below :data:`~pantocli.solve.kernels.TAIL` x 1e-6 of
+    their peaks (the columns decay by some 40 orders of magnitude over 20 m); the margin around
+    the droppers doubles until they are (or the rows are the whole line)."""
+    r0, r1 = int(min(dm.min(), dc.min())), int(max(dm.max(), dc.max())) + 1
+    cols = np.arange(len(dm))
+    margin = _MARGIN_ROWS
+    while True:
+        a, b = max(0, r0 - margin), min(n, r1 + margin)
+        rhs = np.zeros((b - a, len(dm)))
+        rhs[dm - a, cols] = 1.0
+        rhs[dc - a, cols] = -1.0
+        Z = sla.cho_solve_banded((Lab[:, a:b], True), rhs)
+        peak = np.max(np.abs(Z), axis=0)
+        edge = np.zeros_like(peak)
+        if a > 0:
+            edge = np.maximum(edge, np.max(np.abs(Z[:BW + 1]), axis=0))
+        if b < n:
+            edge = np.maximum(edge, np.max(np.abs(Z[-(BW + 1):]), axis=0))
+        if (a == 0 and b == n) or np.all(edge <= 1e-6 * kn.TAIL * peak):
+            return a, b, Z
+        margin *= 2
+
+
+_MARGIN_ROWS = 1024     # rows either side of a chunk of droppers solved at first (64 m at 0.25 m elements)
 _CHUNK = 64     # dropper columns solved at a time
 
 

@@ -864,16 +864,19 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
     GZ = np.empty((npan, nd))     # g_q^T z_j (= d_j^T z_q)
     GG = np.empty((npan, npan))   # g_q^T z_p
     e_all = np.empty(nd)
-    inw = np.empty(nd, dtype=np.bool_)
+    W = np.empty(nd, dtype=np.int64)    # the droppers inside the rows solved: the only ones that may go slack
     delta = np.empty(npan)
     gidx, gval = cor.gidx, cor.gval
     for b in range(B):
         cor.cpc[:, b] = 0.0
         cor.hpc[:, b] = 0.0
+    nw = 0
     for j in range(nd):
         cor.cs[j, :] = 0.0
-        inw[j] = lo <= cat.dlo[j] and cat.dhi[j] <= hi
-        if not inw[j]:
+        if lo <= cat.dlo[j] and cat.dhi[j] <= hi:
+            W[nw] = j
+            nw += 1
+        else:
             cor.slack[j, :] = False
     for b in range(B):
         if rec.fail[b] >= 0 or step >= rec.end[b]:
@@ -889,7 +892,8 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
                 if ii >= 0:
                     s += gval[q, k, b] * (y[g, ii, ln] + cat.us[g, ii, ln])
             gu0[q] = s - geo.r[step, q, b]
-            for j in range(nd):
+            for jw in range(nw):
+                j = W[jw]
                 s = 0.0
                 for k in range(4):
                     ii = gidx[q, k, b]
@@ -902,7 +906,8 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
                     if gidx[q, k, b] >= 0:
                         s += gval[q, k, b] * z_at(cor.zc, pp, gidx[q, k, b], b, L)
                 GG[q, pp] = s
-        for j in range(nd):
+        for jw in range(nw):
+            j = W[jw]
             du0[j] = cat.e0[j, b] + y[g, cat.dm[j], ln] - y[g, cat.dc[j], ln]
         converged = False
         ns = 0
@@ -910,7 +915,8 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
         for _it in range(max_iter):
             rec.iters[b] += 1
             ns = 0
-            for j in range(nd):
+            for jw in range(nw):
+                j = W[jw]
                 if cor.slack[j, b]:
                     S[ns] = j
                     ns += 1
@@ -936,7 +942,8 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
                     A[ns + qq, ns + pp] = (1.0 if qq == pp else 0.0) + w1 * kc * GG[q, P[pp]]
             if m > 0 and not _solve_small(A, rhs, m):
                 break
-            for i in range(nd):
+            for iw in range(nw):
+                i = W[iw]
                 s = du0[i]
                 for jj in range(ns):
                     s += w1 * kd * rhs[jj] * lane_of(cat.DZ, i, S[jj], b)
@@ -951,8 +958,9 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
                     s -= w1 * kc * rhs[ns + pp] * GG[q, P[pp]]
                 delta[q] = s
             same = True
-            for i in range(nd):
-                sl_ = e_all[i] < 0.0 and inw[i]
+            for iw in range(nw):
+                i = W[iw]
+                sl_ = e_all[i] < 0.0
                 if sl_ != cor.slack[i, b]:
                     same = False
                 cor.slack[i, b] = sl_
@@ -968,8 +976,8 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
             finite = finite and np.isfinite(delta[q]) and np.isfinite(gu0[q])
         if not converged or not finite:
             rec.fail[b] = step
-            for j in range(nd):
-                cor.slack[j, b] = False
+            for jw in range(nw):
+                cor.slack[W[jw], b] = False
             continue
         # corrections of stage 4 (the solution of the last pass belongs to the set S, P)
         for jj in range(ns):
@@ -999,7 +1007,8 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
             rec.sup[step, si, b] = s
     # droppers slack in some lane: their columns enter stage 4 with per-lane coefficients
     m = 0
-    for j in range(nd):
+    for jw in range(nw):
+        j = W[jw]
         anyslack = False
         for b in range(B):
             if cor.cs[j, b] != 0.0:

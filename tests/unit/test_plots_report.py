@@ -50,7 +50,7 @@ def test_simulate_plot_writes_images(tiny_path, tmp_path):
 def test_study_plots_and_sizes(study_out):
     expected = {
         "screening/pareto_sigma.png": (800, 500), "screening/pareto_Fm.png": (800, 500),
-        "fit/main_effects_sigma.png": (600, 320), "fit/contours_sigma.png": (320, 300),
+        "fit/main_effects_sigma.png": (600, 320), "fit/contours_sigma.png": (400, 300),
         "fit/predicted_vs_simulated_sigma.png": (550, 500), "de/de_history.png": (800, 500),
         "sweep/sweep.png": (1100, 480),
     }
