@@ -65,7 +65,8 @@ whole line). ``A``'s leading block ``[0, hi)`` has the leading rows of the whole
 refactorised when ``lo`` moves (:func:`patch_factor`: the recursion meets the whole line's rows to
 round-off within some 30 rows, and from there on they are used as they are). Rows ahead of ``hi``
 have not moved (d = 0); rows that fall behind ``lo`` are frozen where they are, at rest, and
-load the window through their stiffness coupling (:func:`update_rhs_forward`). The droppers in
+load the window through their stiffness coupling (:func:`freeze_rows`, in a pass of its own when
+the window moves: inside the fused pass its five-row loop cost the single run 14 %). The droppers in
 the active sets are those whose column lies inside the rows solved (a dropper across the edge
 is held taut). ``lo`` moves in steps of :data:`WINDOW_QUANTUM` rows.
 
