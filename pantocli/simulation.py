@@ -93,8 +93,8 @@ def _solver(name: str):
 
 def check_solver(config: SimulationConfig, solver: str) -> None:
     """Refuse, before any work, what the chosen solver cannot run: ``run.moving_window`` is the
-    fast solver's, on a catenary of one tension section without stitch wires (its unknowns run
-    along the line in one order)."""
+    fast solver's, on catenaries without stitch wires (a simple catenary's unknowns run along the
+    line in one order; a line of tension sections numbers them section after section)."""
     if config.run.moving_window is None:
         return
     if solver != "fast":
@@ -102,11 +102,8 @@ def check_solver(config: SimulationConfig, solver: str) -> None:
                          "solver's window is checked against); leave moving_window out (null) or use the fast solver",
                          field="run.moving_window")
     cat = config.catenary
-    if isinstance(cat, LineConfig):
-        raise ModelError("run.moving_window: a line of several tension sections is solved whole (each section's "
-                         "unknowns are numbered on their own); leave moving_window out (null) for it",
-                         field="run.moving_window")
-    if cat.stitch_wire is not None:
+    sections = [s.catenary for s in cat.sections] if isinstance(cat, LineConfig) else [cat]
+    if any(c.stitch_wire is not None for c in sections):
         raise ModelError("run.moving_window: a catenary with stitch wires is solved whole (the sparse form); leave "
                          "moving_window out (null) for it", field="run.moving_window")
 

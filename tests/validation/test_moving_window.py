@@ -10,7 +10,9 @@ Two kinds of claim, two kinds of test:
 - **The approximation.** Leaving the far field out changes the answer; the issue's criterion is
   the window statistics within 0.1 % of the whole line's, which is the tolerance here. Measured
   with the defaults (400 m behind the last pantograph, 500 m ahead of the first): every statistic
-  equal to the whole line's within 5e-7 relative in every case below. Shorter windows miss: on
+  equal to the whole line's within 5e-7 relative in every case below (through an overlap of two
+  tension sections: 3.8e-12 over the overlap, 6.0e-13 in the second section once the window
+  has left the first behind). Shorter windows miss: on
   the seed line at 305 km/h 100 m ahead gives sigma 6.8 % off, 150 m 0.07 %; on the EN 50318
   line at 250 km/h 300 m ahead 0.5 % (a statistic), two pantographs 300 m either side 0.7 %;
   100 - 150 m behind 1 - 30 %.
@@ -21,13 +23,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg as sla
+import yaml
 
 from pantocli.config.loader import load_config
 from pantocli.model.system import build_system
+from pantocli.post.statistics import statistics
 from pantocli.simulation import batch_key, evaluate
 from pantocli.solve import kernels as kn
 from pantocli.solve.common import Integrator
-from pantocli.solve.fast import factorise, simulate_batch, simulate_fast
+from pantocli.solve.fast import factorise, row_positions_m, simulate_batch, simulate_fast, window_rows
 from tests.conftest import CONFIGS
 
 WITHIN = 1e-3        # the issue's criterion for the moving window: window statistics within 0.1 %
@@ -131,3 +135,81 @@ def test_windowed_lanes_at_other_speeds_are_other_batches(tiny_path):
     assert batch_key(a.updated({"run.moving_window": None}), 250.0) == batch_key(b.updated({"run.moving_window": None}), 300.0)
     with pytest.raises(ValueError, match="moving window"):
         simulate_batch([build_system(a, 250.0), build_system(b, 300.0)])
+
+
+# a line of two tension sections: the unknowns are numbered section after section, and the window's
+# rows are the rows between the first one not behind its rear edge and the last one not ahead of its
+# front edge (on such a line that takes in the rows of the sections' ends that lie between)
+OVERLAP = CONFIGS / "s50-1-overlap-305.yaml"
+
+
+def test_the_window_rows_on_a_line_of_sections():
+    system = build_system(load_config(OVERLAP), 305.0)
+    rx = row_positions_m(system)
+    assert np.any(np.diff(rx) < 0.0)            # section B's rows start again from its first anchor
+    rear = np.arange(-20.0, 700.0, 7.0)
+    front = rear + 180.0
+    lo, hi = window_rows(rx, rear, front)
+    for r0, r1, a, b in zip(rear, front, lo, hi, strict=True):
+        assert np.all(rx[:a] < r0)             # every row before the window is behind it
+        assert np.all(rx[b:] > r1)             # every row after it ahead of it
+        inside = np.flatnonzero((rx >= r0) & (rx <= r1))
+        assert inside.size == 0 or (inside.min() >= a and inside.max() < b)
+        assert a == len(rx) or rx[a] >= r0     # and it starts at the first row not behind
+    seed = row_positions_m(build_system(load_config(CONFIGS / "s50-1-305.yaml"), 305.0))
+    lo, hi = window_rows(seed, rear, front)     # rows in one order along the line: plain searches
+    assert np.array_equal(lo, np.searchsorted(seed, rear, side="left"))
+    assert np.array_equal(hi, np.searchsorted(seed, front, side="right"))
+
+
+def test_windowed_lanes_through_an_overlap_equal_their_single_runs():
+    # a short window (50 m behind, 80 m ahead) moving through both sections of the shipped overlap
+    # line: its start crosses from section A's rows into section B's
+    base = load_config(OVERLAP).updated({"run.start_position_m": 250.0, "run.end_position_m": 630.0,
+                                          "run.window_spans": None, "run.window_m": [400.0, 460.0],
+                                          "run.moving_window": {"behind_m": 50.0, "ahead_m": 80.0}})
+    variants = [base.updated({"pantograph.masses_kg[0]": m, "pantograph.static_force_N": f0})
+                for m, f0 in ((7.2, 145.0), (5.0, 120.0), (9.0, 170.0))]
+    systems = [build_system(c, 305.0) for c in variants]
+    rx = row_positions_m(systems[0])
+    end_of_a = int(np.flatnonzero(np.diff(rx) < 0.0)[0])      # section A's last row
+    lo, _ = window_rows(rx, np.array([630.0 - 50.0]), np.array([630.0 + 80.0]))
+    assert lo[0] > end_of_a + 1000                            # at the end the window is all in section B
+    batch = simulate_batch(systems)
+    for s, r in zip(systems, batch, strict=True):
+        one = simulate_fast(s)
+        scale = np.max(np.abs(one.contact_force_N))
+        assert np.max(np.abs(r.wire_force_N - one.wire_force_N)) <= REL * scale
+        # both wires were touched
+        assert np.any(one.wire_force_N[:, 0, 0] > 0) and np.any(one.wire_force_N[:, 0, 1] > 0)
+
+
+@pytest.mark.slow
+def test_the_default_window_through_an_overlap(tmp_path):
+    """The shipped overlap line lengthened to 14 + 3 spans (section A, 0 - 850 m) and 3 + 24
+    (section B, 600 - 1950 m), the pantograph from 50 to 1450 m: over the overlap (spans 14 - 16,
+    650 - 800 m) and over section B after the window has left section A behind (1300 - 1400 m) the
+    default window is cut from the line on both sides, and its statistics are the whole line's."""
+    line = yaml.safe_load((CONFIGS / "catenary" / "s50-1-overlap.yaml").read_text())
+    a, b = line["sections"][0]["catenary"], line["sections"][1]["catenary"]
+    a["spans"] = [{"length_m": 50.0} for _ in range(6)] + a["spans"]      # 8 + 3 spans -> 14 + 3
+    b["spans"] = b["spans"] + [{"length_m": 50.0} for _ in range(20)]     # 3 + 4 spans -> 3 + 24
+    line["sections"][1]["start_m"] += 300.0
+    data = yaml.safe_load(OVERLAP.read_text())
+    data["catenary"] = line
+    data["run"].update({"window_spans": [14, 16], "end_position_m": 1450.0})
+    (tmp_path / "long.yaml").write_text(yaml.safe_dump(data))
+    whole = load_config(tmp_path / "long.yaml")
+    assert [s.end_m for s in whole.catenary.sections] == [850.0, 1950.0]
+    window = whole.updated({"run.moving_window": {}})
+    mw = window.run.moving_window
+    v = whole.run.speeds_km_h[0]
+    runs = [evaluate(c, v, simulate_fast(build_system(c, v)), 0.0, 0.0) for c in (whole, window)]
+    for a_m, b_m in ((650.0, 800.0), (1300.0, 1400.0)):
+        assert a_m - mw.behind_m > 0.0 and b_m + mw.ahead_m < whole.catenary.length_m
+        ref, got = (statistics(c, r.result, r.filtered_N, 0, window=(a_m, b_m)).as_dict()
+                    for c, r in zip((whole, window), runs, strict=True))
+        for name, value in ref.items():
+            assert abs(got[name] - value) <= WITHIN * abs(value) + 1e-12, (a_m, name, got[name], value)
+    # the rear edge passed section A's far anchor (850 m) before the second window
+    assert 1300.0 - mw.behind_m > 850.0
