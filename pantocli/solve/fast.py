@@ -111,7 +111,7 @@ def factorise(system: System, it: Integrator) -> Factor:
     order = np.argsort(np.minimum(dm, dc), kind="stable")
     for c0 in range(0, nd, _CHUNK):
         idx = order[c0:c0 + _CHUNK]
-        a, b, Z = _local_columns(Lab, dm[idx], dc[idx], n)
+        a, b, Z = _local_columns(Lab, dm[idx], dc[idx])
         big = np.abs(Z) > kn.TAIL * np.max(np.abs(Z), axis=0, keepdims=True)
         Z = np.where(big, Z, 0.0)
         near = ((dm >= a) & (dm < b)) & ((dc >= a) & (dc < b))
@@ -126,7 +126,7 @@ def factorise(system: System, it: Integrator) -> Factor:
     return Factor(U=U, dinv=1.0 / diag**2, Zd=Zd, lo=lo, hi=hi, DZ=DZ)
 
 
-def _local_columns(Lab: NDArray[np.float64], dm: NDArray[np.int64], dc: NDArray[np.int64], n: int) \
+def _local_columns(Lab: NDArray[np.float64], dm: NDArray[np.int64], dc: NDArray[np.int64]) \
         -> tuple[int, int, NDArray[np.float64]]:
     """Columns ``A^-1 (e_dm - e_dc)`` of some neighbouring droppers on rows ``[a, b)`` around them,
     from the whole line's Cholesky factor (``Lab``, banded lower): the forward solve is exact from
@@ -134,6 +134,7 @@ def _local_columns(Lab: NDArray[np.float64], dm: NDArray[np.int64], dc: NDArray[
     backward solve once the columns there are below :data:`~pantocli.solve.kernels.TAIL` x 1e-6 of
     their peaks (the columns decay by some 40 orders of magnitude over 20 m); the margin around
     the droppers doubles until they are (or the rows are the whole line)."""
+    n = Lab.shape[1]
     r0, r1 = int(min(dm.min(), dc.min())), int(max(dm.max(), dc.max())) + 1
     cols = np.arange(len(dm))
     margin = _MARGIN_ROWS
@@ -314,8 +315,7 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
     xb = np.where(alive[:, None, :], x, -np.inf).max(axis=(1, 2))       # the first
     q = kn.WINDOW_QUANTUM
     lo, hi = window_rows(row_positions_m(s0), xa - mw.behind_m, xb + mw.ahead_m)
-    lo = lo // q * q
-    lo = np.maximum.accumulate(np.clip(lo, 0, n)).astype(np.int64)
+    lo = np.maximum.accumulate(np.clip(lo // q * q, 0, n)).astype(np.int64)
     hi = np.maximum.accumulate(np.clip(hi, 0, n)).astype(np.int64)
     lo = np.minimum(lo, np.maximum(hi - q, 0))
 

@@ -106,6 +106,33 @@ def test_the_refactorised_rows_are_the_trailing_blocks_factor(tiny_path):
         assert np.array_equal(U[lo + m:], f.U[lo + m:])     # past the patch: the whole line's rows as they are
 
 
+def test_the_dropper_columns_on_their_own_rows_are_the_whole_lines():
+    # factorise solves each chunk of droppers on the rows around it only; against the columns
+    # solved over the whole line (SciPy's banded solve) and cut at the same relative TAIL, on a
+    # line long enough that the chunks' rows are a small part of it: the same columns, to round-off
+    # (SciPy's solve is another LAPACK path: not bit for bit)
+    system = build_system(load_config(CONFIGS / "s50-1-305.yaml", {"catenary.n_spans": 26}), 305.0)
+    it = Integrator.from_run("newmark", 0.0, system.config.run.time_step_s)
+    f = factorise(system, it)
+    cat = system.cat
+    n, nd = cat.n, len(cat.dropper_m)
+    A = (it.a0 * cat.M + it.w1 * (it.a1 * cat.C + cat.K)).tocsr()
+    ab = np.zeros((kn.BAND + 1, n))
+    for k in range(kn.BAND + 1):
+        ab[k, :n - k] = A.diagonal(-k)
+    rhs = np.zeros((n, nd))
+    rhs[cat.dropper_m, np.arange(nd)] = 1.0
+    rhs[cat.dropper_c, np.arange(nd)] = -1.0
+    Z = sla.solveh_banded(ab, rhs, lower=True)
+    Z = np.where(np.abs(Z) > kn.TAIL * np.max(np.abs(Z), axis=0), Z, 0.0)
+    assert np.all(f.hi - f.lo < n // 10)            # each column kept on a small part of the line
+    for j in range(nd):
+        zj = np.zeros(n)
+        zj[f.lo[j]:f.hi[j]] = f.Zd[j, :f.hi[j] - f.lo[j]]
+        assert np.allclose(zj, Z[:, j], rtol=1e-12, atol=1e-14 * np.max(np.abs(Z[:, j])))
+    assert np.allclose(f.DZ, Z[cat.dropper_m] - Z[cat.dropper_c], rtol=1e-12, atol=1e-14 * np.max(np.abs(f.DZ)))
+
+
 def test_windowed_lanes_equal_their_single_runs(tiny_path):
     # eight spans of 60 m with short windows (60 m either side), so that the window's start moves
     # and is refactorised all along; lanes of their own catenaries (per-lane factors)
