@@ -191,3 +191,32 @@ def static_state(system: System) -> NDArray[np.float64]:
             return u
         slack, contact = new_slack, new_contact
     raise ConvergenceError("static start: the contact / dropper active set did not settle")
+
+
+def ell_pattern(mats: list[sp.csr_matrix]) -> NDArray[np.int64]:
+    """ELL column pattern (n, K) of the union of the matrices' nonzeros; short rows are padded
+    with their own index (and a zero value, see :func:`ell_values`)."""
+    P = abs(mats[0])
+    for m in mats[1:]:
+        P = P + abs(m)
+    P = sp.csr_matrix(P)
+    P.sort_indices()
+    counts = np.diff(P.indptr)
+    n, K = P.shape[0], int(counts.max())
+    cols = np.repeat(np.arange(n, dtype=np.int64)[:, None], K, axis=1)
+    for r in range(K):
+        rows = np.flatnonzero(counts > r)
+        cols[rows, r] = P.indices[P.indptr[rows] + r]
+    return cols
+
+
+def ell_values(A: sp.csr_matrix, cols: NDArray[np.int64]) -> NDArray[np.float64]:
+    """A's values on an ELL pattern of :func:`ell_pattern` (zero on the padding)."""
+    n, K = cols.shape
+    rows = np.repeat(np.arange(n), K)
+    vals = np.asarray(sp.csr_matrix(A)[rows, cols.ravel()]).reshape(cols.shape)
+    # a row's real columns increase strictly; the padding repeats the row index after them
+    real = np.ones(cols.shape, dtype=bool)
+    real[:, 1:] = cols[:, 1:] > cols[:, :-1]
+    real = np.cumprod(real, axis=1).astype(bool)
+    return np.ascontiguousarray(np.where(real, vals, 0.0))

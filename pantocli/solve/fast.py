@@ -36,6 +36,8 @@ from pantocli.solve.common import (
     SimulationResult,
     contact_matrix,
     dropper_vectors,
+    ell_pattern,
+    ell_values,
     nonlinear_force,
     per_wire,
     static_state,
@@ -185,34 +187,6 @@ def catenary_key(system: System, it: Integrator) -> str:
               np.array([cat.dropper_k_N_m, it.a0, it.a1, it.w1])):
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()
-
-
-def _ell(mats: list[sp.csr_matrix]) -> NDArray[np.int64]:
-    """ELL column pattern (n, K) of the union of the matrices' nonzeros; short rows are padded
-    with their own index (and a zero value, see :func:`_ell_values`)."""
-    P = abs(mats[0])
-    for m in mats[1:]:
-        P = P + abs(m)
-    P = sp.csr_matrix(P)
-    P.sort_indices()
-    counts = np.diff(P.indptr)
-    n, K = P.shape[0], int(counts.max())
-    cols = np.repeat(np.arange(n, dtype=np.int64)[:, None], K, axis=1)
-    for r in range(K):
-        rows = np.flatnonzero(counts > r)
-        cols[rows, r] = P.indices[P.indptr[rows] + r]
-    return cols
-
-
-def _ell_values(A: sp.csr_matrix, cols: NDArray[np.int64]) -> NDArray[np.float64]:
-    n, K = cols.shape
-    rows = np.repeat(np.arange(n), K)
-    vals = np.asarray(sp.csr_matrix(A)[rows, cols.ravel()]).reshape(cols.shape)
-    # a row's real columns increase strictly; the padding repeats the row index after them
-    real = np.ones(cols.shape, dtype=bool)
-    real[:, 1:] = cols[:, 1:] > cols[:, :-1]
-    real = np.cumprod(real, axis=1).astype(bool)
-    return np.ascontiguousarray(np.where(real, vals, 0.0))
 
 
 def _lanes(arrays: list[NDArray[np.float64]], G: int, L: int) -> NDArray[np.float64]:
@@ -397,11 +371,11 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
             factors[k] = factorise(s, it)
     shared = len(set(keys)) == 1
     uniq = {k: s for k, s in zip(keys, lanes, strict=True)}
-    cols = _ell([m for s in uniq.values() for m in (s.cat.M, s.cat.C)])
+    cols = ell_pattern([m for s in uniq.values() for m in (s.cat.M, s.cat.C)])
     if shared:
         f0 = factors[keys[0]]
         U, dinv, Zd, dlo, dhi = f0.U, f0.dinv, f0.Zd, f0.lo, f0.hi
-        Mv, Cv = _ell_values(cat0.M, cols), _ell_values(cat0.C, cols)
+        Mv, Cv = ell_values(cat0.M, cols), ell_values(cat0.C, cols)
         DZ = f0.DZ
     else:
         fl = [factors[k] for k in keys]
@@ -411,8 +385,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         Zd = np.ascontiguousarray(np.moveaxis(_lanes(list(zw), G, L), 0, 1))   # (nd, G, W, L)
         # what the lanes' catenaries have in common is read once for all of them (a variant of
         # the tension keeps the mass matrix; one of the dropper stiffness keeps M and C)
-        Mv = _ell_values(cat0.M, cols) if _same(lanes, "M") else _lanes([_ell_values(s.cat.M, cols) for s in lanes], G, L)
-        Cv = _ell_values(cat0.C, cols) if _same(lanes, "C") else _lanes([_ell_values(s.cat.C, cols) for s in lanes], G, L)
+        Mv = ell_values(cat0.M, cols) if _same(lanes, "M") else _lanes([ell_values(s.cat.M, cols) for s in lanes], G, L)
+        Cv = ell_values(cat0.C, cols) if _same(lanes, "C") else _lanes([ell_values(s.cat.C, cols) for s in lanes], G, L)
         DZ = np.ascontiguousarray(np.stack([f.DZ for f in fl], axis=-1))
     ks = systems[0].recorded_supports      # the same for every lane (_check_compatible)
     # the state is the deviation from each lane's static start (kernels: "The state in deviation

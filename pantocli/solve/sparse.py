@@ -22,8 +22,10 @@ import time
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
+from numba import njit
 
 from pantocli.errors import ConvergenceError
+from pantocli.model.contact import contact_geometry
 from pantocli.model.system import System
 from pantocli.solve.common import (
     MAX_ACTIVE_SET_ITERATIONS,
@@ -31,12 +33,15 @@ from pantocli.solve.common import (
     SimulationResult,
     contact_matrix,
     dropper_vectors,
+    ell_pattern,
+    ell_values,
     nonlinear_force,
     per_wire,
     static_state,
     time_grid,
     wire_heights,
 )
+from pantocli.solve.kernels import _solve_small
 
 
 def node_order(system: System) -> np.ndarray:
@@ -63,10 +68,242 @@ class BandedFactor:
         ab[P.row[low] - P.col[low], P.col[low]] = P.data[low]      # lower form: ab[i - j, j] = A[i, j]
         self.cb = sla.cholesky_banded(ab, lower=True)
 
+    def rows_and_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The factor for :func:`_band_solve`: by rows and by columns (padded to :data:`W`), its
+        inverse diagonal, the renumbering and its inverse."""
+        bw, n = self.bandwidth, self.cb.shape[1]
+        if bw > W:
+            raise ValueError(f"renumbered band: half-bandwidth {bw} is over {W}")
+        Lc = np.zeros((n, W + 1))                            # Lc[i, k] = L[i + k, i]
+        Lc[:, :bw + 1] = self.cb.T
+        Lr = np.zeros_like(Lc)                               # Lr[i, k] = L[i, i - k]
+        for k in range(bw + 1):
+            Lr[k:, k] = self.cb[k, :n - k]
+        iperm = np.empty(n, dtype=np.int64)
+        iperm[self.perm] = np.arange(n)
+        return Lr, Lc, 1.0 / self.cb[0], self.perm.astype(np.int64), iperm
+
     def solve(self, b: np.ndarray) -> np.ndarray:
         out = np.empty_like(b)
         out[self.perm] = sla.cho_solve_banded((self.cb, True), b[self.perm], check_finite=False)
         return out
+
+
+W = 11      # the renumbered band's half-bandwidth at most (node_order): the sweeps' fixed width
+
+
+@njit(cache=True)
+def _band_solve(Lr, Lc, dinv, perm, b, y, out, start):
+    """``out = A^-1 b`` from the banded Cholesky factor ``L`` of A renumbered by ``perm``, by rows
+    (``Lr[i, k] = L[i, i - k]``, for the forward sweep) and by columns (``Lc[i, k] = L[i + k, i]``,
+    for the backward sweep), both padded with zeros to :data:`W` columns, ``dinv = 1 / diag(L)``;
+    the renumbered b is zero before row ``start`` (the sweep starts there). ``y`` (n + 2 W) is
+    work space whose first and last W entries stay zero, so that every row takes the same W
+    terms. In each row the far terms are summed first and the nearest row's last: one multiply-add
+    and one multiply on the chain of dependent rows."""
+    n = Lr.shape[0]
+    for i in range(W, W + start):
+        y[i] = 0.0
+    for i in range(start, n):
+        j = W + i
+        t = 0.0
+        for k in range(W, 1, -1):
+            t += Lr[i, k] * y[j - k]
+        y[j] = ((b[perm[i]] - t) - Lr[i, 1] * y[j - 1]) * dinv[i]
+    for i in range(n - 1, -1, -1):
+        j = W + i
+        t = 0.0
+        for k in range(W, 1, -1):
+            t += Lc[i, k] * y[j + k]
+        y[j] = ((y[j] - t) - Lc[i, 1] * y[j + 1]) * dinv[i]
+    for i in range(n):
+        out[perm[i]] = y[W + i]
+
+
+@njit(cache=True)
+def _rhs(cols, Mv, Cv, p, q, w1, out):
+    """``out = M p + w1 C q`` over the union pattern of M and C (ELL, zero on the padding)."""
+    for i in range(out.shape[0]):
+        m = 0.0
+        d = 0.0
+        for k in range(cols.shape[1]):
+            c = cols[i, k]
+            m += Mv[i, k] * p[c]
+            d += Cv[i, k] * q[c]
+        out[i] = m + w1 * d
+
+
+@njit(cache=True)
+def _geometry(xn, elem_dofs, wire_nodes, wire_elems, heads, n_wires, cpan, x):
+    """Each contact's sparse g at every step, as :meth:`System.contact_vector`: 5 indices and
+    values, the head first (a fixed or absent wire unknown has index 0 and value 0)."""
+    n_t, nc = x.shape[0], cpan.shape[0]
+    gi = np.zeros((n_t, nc, 5), dtype=np.int64)
+    gv = np.zeros((n_t, nc, 5))
+    for t in range(n_t):
+        for c in range(nc):
+            w = c % n_wires
+            a, b = wire_nodes[w], wire_nodes[w + 1]
+            idx, val = contact_geometry(xn[a:b], elem_dofs[wire_elems[w]:wire_elems[w + 1]], x[t, cpan[c]])
+            gi[t, c, 0] = heads[cpan[c]]
+            gv[t, c, 0] = 1.0
+            for k in range(4):
+                if idx[k] >= 0:
+                    gi[t, c, k + 1] = idx[k]
+                    gv[t, c, k + 1] = val[k]
+    return gi, gv
+
+
+@njit(cache=True)
+def _g_dot(gi, gv, st, q, x):
+    s = 0.0
+    for k in range(5):
+        s += gv[st, q, k] * x[gi[st, q, k]]
+    return s
+
+
+@njit(cache=True)
+def _loop(c, Lr, Lc, dinv, perm, iperm, cols, Mv, Cv, K, f, dm, dc, e0, kd, kc, Zd, DZ, gi, gv, gap,
+          u, v, a, r, slack, contact, heads, sup, max_iter, force, pen, head, sup_h):
+    """The time loop of :func:`simulate_sparse`, compiled (the equations of
+    :mod:`pantocli.solve.kernels`, one lane): each step's right-hand side, its solve and each
+    contact's column by the banded factor, the small active-set system
+    (:func:`pantocli.solve.kernels._solve_small`, iterated until the set repeats), the Newmark /
+    HHT update and the recorded channels. ``K`` = (indptr, indices, data) of K in CSR (HHT's
+    residual). Returns the step it failed at (-1: none), why (1: the active set did not settle;
+    2: the run diverged) and the active-set passes."""
+    a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
+    Kp, Ki, Kx = K
+    w1 = 1.0 - alpha
+    n, nd = u.shape[0], dm.shape[0]
+    n_t, nc = gi.shape[0], gi.shape[1]
+    pv, qv, b, u0, un = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    y = np.zeros(n + 2 * W)
+    Zc = np.empty((nc, n))
+    g1 = np.zeros(n)
+    GZ = np.empty((nc, nd))
+    GG = np.empty((nc, nc))
+    du0 = np.empty(nd)
+    gu0 = np.empty(nc)
+    e = np.empty(nd)
+    delta = np.empty(nc)
+    As = np.empty((nd + nc, nd + nc))
+    rhs = np.empty(nd + nc)
+    S = np.empty(nd, dtype=np.int64)
+    P = np.empty(nc, dtype=np.int64)
+    iterations = 0
+    for st in range(1, n_t):
+        for i in range(n):
+            pv[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
+            qv[i] = a1 * u[i] + c4 * v[i] + c5 * a[i]
+        _rhs(cols, Mv, Cv, pv, qv, w1, b)
+        for i in range(n):
+            b[i] = b[i] + w1 * f[i] - alpha * r[i]
+        _band_solve(Lr, Lc, dinv, perm, b, y, u0, 0)          # u0 = A^-1 b
+        for q in range(nc):                                   # z_q = A^-1 g_q
+            first = n
+            for k in range(5):
+                g1[gi[st, q, k]] += gv[st, q, k]
+                if gv[st, q, k] != 0.0:
+                    first = min(first, iperm[gi[st, q, k]])
+            _band_solve(Lr, Lc, dinv, perm, g1, y, Zc[q], first)
+            for k in range(5):
+                g1[gi[st, q, k]] = 0.0
+        for q in range(nc):
+            for j in range(nd):
+                s = 0.0
+                for k in range(5):
+                    s += gv[st, q, k] * Zd[gi[st, q, k], j]
+                GZ[q, j] = s
+            for p in range(nc):
+                GG[q, p] = _g_dot(gi, gv, st, q, Zc[p])
+            gu0[q] = _g_dot(gi, gv, st, q, u0) - gap[st, q]
+        for j in range(nd):
+            du0[j] = e0[j] + u0[dm[j]] - u0[dc[j]]
+        settled = False
+        for _ in range(max_iter):
+            iterations += 1
+            ns = 0
+            for j in range(nd):
+                if slack[j]:
+                    S[ns] = j
+                    ns += 1
+            npc = 0
+            for q in range(nc):
+                if contact[q]:
+                    P[npc] = q
+                    npc += 1
+            for i in range(ns):
+                for j in range(ns):
+                    As[i, j] = (1.0 if i == j else 0.0) - w1 * kd * DZ[S[i], S[j]]
+                for j in range(npc):
+                    As[i, ns + j] = w1 * kc * GZ[P[j], S[i]]
+                rhs[i] = du0[S[i]]
+            for i in range(npc):
+                for j in range(ns):
+                    As[ns + i, j] = -w1 * kd * GZ[P[i], S[j]]
+                for j in range(npc):
+                    As[ns + i, ns + j] = (1.0 if i == j else 0.0) + w1 * kc * GG[P[i], P[j]]
+                rhs[ns + i] = gu0[P[i]]
+            if ns + npc and not _solve_small(As, rhs, ns + npc):
+                return st, 1, iterations
+            for i in range(n):
+                un[i] = u0[i]
+            for jj in range(npc):
+                cf = w1 * kc * rhs[ns + jj]
+                for i in range(n):
+                    un[i] -= cf * Zc[P[jj], i]
+            for jj in range(ns):
+                cf = w1 * kd * rhs[jj]
+                for i in range(n):
+                    un[i] += cf * Zd[i, S[jj]]
+            same = True
+            for j in range(nd):
+                e[j] = e0[j] + un[dm[j]] - un[dc[j]]
+                if (e[j] < 0.0) != slack[j]:
+                    same = False
+                slack[j] = e[j] < 0.0
+            for q in range(nc):
+                delta[q] = _g_dot(gi, gv, st, q, un) - gap[st, q]
+                if (delta[q] > 0.0) != contact[q]:
+                    same = False
+                contact[q] = delta[q] > 0.0
+            if same:
+                settled = True
+                break
+        if not settled:
+            return st, 1, iterations
+        for i in range(n):
+            if not np.isfinite(un[i]):
+                return st, 2, iterations
+        for i in range(n):
+            an = a0 * (un[i] - u[i]) - a2 * v[i] - a3 * a[i]
+            v[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * an)
+            u[i] = un[i]
+            a[i] = an
+        if alpha != 0.0:          # r = C v + K u + f_nl - f
+            _rhs(cols, Cv, Cv, v, v, 0.0, r)
+            for i in range(n):
+                s = 0.0
+                for k in range(Kp[i], Kp[i + 1]):
+                    s += Kx[k] * u[Ki[k]]
+                r[i] += s - f[i]
+            for j in range(nd):
+                fd = -kd * min(e[j], 0.0)
+                r[dm[j]] += fd
+                r[dc[j]] -= fd
+            for q in range(nc):
+                fc = kc * max(delta[q], 0.0)
+                for k in range(5):
+                    r[gi[st, q, k]] += gv[st, q, k] * fc
+        for q in range(nc):
+            force[st, q] = kc * max(delta[q], 0.0)
+            pen[st, q] = delta[q]
+        for p in range(heads.shape[0]):
+            head[st, p] = u[heads[p]]
+        for k in range(sup.shape[0]):
+            sup_h[st, k] = u[sup[k]] if sup[k] >= 0 else 0.0
+    return -1, 0, iterations
 
 
 def simulate_sparse(system: System) -> SimulationResult:
@@ -80,7 +317,6 @@ def simulate_sparse(system: System) -> SimulationResult:
     kd, kc, e0 = system.cat.dropper_k_N_m, system.contact_stiffness_N_m, system.cat.dropper_e0_m
     Zd = lu.solve(np.ascontiguousarray(D.T.toarray()))          # (n, nd) A^-1 d_j
     DZ = np.asarray(D @ Zd)                                      # (nd, nd)
-    w1 = it.w1
 
     t = time_grid(system)
     x = system.positions_m(t)
@@ -103,7 +339,6 @@ def simulate_sparse(system: System) -> SimulationResult:
     f_nl, e, delta = nonlinear_force(system, D, G, u, gap[0])
     r = C @ v + K @ u + f_nl - f
     slack, contact = e < 0, delta > 0
-    iterations = 0
 
     def record(n: int, u, delta) -> None:
         force[n] = kc * np.maximum(delta, 0.0)
@@ -112,53 +347,24 @@ def simulate_sparse(system: System) -> SimulationResult:
         sup_h[n] = np.where(sup >= 0, u[np.maximum(sup, 0)], 0.0)
 
     record(0, u, delta)
+    cat = system.cat
+    heads_a = np.array(heads, dtype=np.int64)
+    gi, gv = _geometry(cat.mesh.x_m, system.elem_dofs, system.wire_nodes, system.wire_elems, heads_a,
+                       system.n_wires, cpan.astype(np.int64), x)
+    Mc, Cc, Kc = (sp.csr_matrix(m) for m in (M, C, K))
+    cols = ell_pattern([Mc, Cc])
     t_loop = time.perf_counter()
-    Gd = np.zeros((len(u), nc))
-    for n in range(1, n_t):
-        b = (M @ (it.a0 * u + it.a2 * v + it.a3 * a) + w1 * (C @ (it.a1 * u + it.c4 * v + it.c5 * a))
-             + w1 * f - it.alpha * r)
-        geo = [system.contact_vector(c, float(x[n, cpan[c]])) for c in range(nc)]   # 5 indices and values each
-        Gd[:] = 0.0
-        for p, (idx, val) in enumerate(geo):
-            np.add.at(Gd[:, p], idx, val)
-        sol = lu.solve(np.column_stack([b, Gd]))                 # u0 = A^-1 b and z_p = A^-1 g_p
-        u0, Zc = sol[:, 0], sol[:, 1:]
-        GZ = np.stack([val @ Zd[idx] for idx, val in geo])       # (n_p, nd)
-        GG = np.array([[val @ Zc[idx, q] for q in range(nc)] for idx, val in geo])
-        du0 = e0 + D @ u0
-        gu0 = np.array([val @ u0[idx] for idx, val in geo]) - gap[n]
-        for _ in range(MAX_ACTIVE_SET_ITERATIONS):
-            iterations += 1
-            S, P = np.flatnonzero(slack), np.flatnonzero(contact)
-            ns, npc = len(S), len(P)
-            Asm = np.zeros((ns + npc, ns + npc))
-            Asm[:ns, :ns] = np.eye(ns) - w1 * kd * DZ[np.ix_(S, S)]
-            Asm[:ns, ns:] = w1 * kc * GZ[np.ix_(P, S)].T
-            Asm[ns:, :ns] = -w1 * kd * GZ[np.ix_(P, S)]
-            Asm[ns:, ns:] = np.eye(npc) + w1 * kc * GG[np.ix_(P, P)]
-            rhs = np.concatenate([du0[S], gu0[P]])
-            coef = np.linalg.solve(Asm, rhs) if len(rhs) else rhs
-            u_new = u0 - Zc[:, P] @ (w1 * kc * coef[ns:])
-            if ns:
-                u_new = u_new + Zd[:, S] @ (w1 * kd * coef[:ns])
-            e = e0 + D @ u_new
-            delta = np.array([val @ u_new[idx] for idx, val in geo]) - gap[n]
-            new_slack, new_contact = e < 0, delta > 0
-            if np.array_equal(new_slack, slack) and np.array_equal(new_contact, contact):
-                break
-            slack, contact = new_slack, new_contact
-        else:
-            raise ConvergenceError(f"sparse solver: active set did not settle at t = {t[n]:.4f} s")
-        if not np.all(np.isfinite(u_new)):
-            raise ConvergenceError(f"sparse solver: the run diverged at t = {t[n]:.4f} s, x = {x[n, 0]:.2f} m")
-        a_new = it.a0 * (u_new - u) - it.a2 * v - it.a3 * a
-        v = v + it.dt * ((1 - it.gamma) * a + it.gamma * a_new)
-        u, a = u_new, a_new
-        if it.alpha:
-            f_nl = D.T @ (-kd * np.minimum(e, 0.0)) + Gd @ (kc * np.maximum(delta, 0.0))
-            r = C @ v + K @ u + f_nl - f
-        record(n, u, delta)
-
+    fail, why, iterations = _loop(
+        (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha), *lu.rows_and_columns(),
+        cols, ell_values(Mc, cols), ell_values(Cc, cols), (Kc.indptr, Kc.indices, Kc.data),
+        np.ascontiguousarray(f, dtype=float), cat.dropper_m.astype(np.int64), cat.dropper_c.astype(np.int64),
+        np.asarray(e0, dtype=float), float(kd), float(kc), np.ascontiguousarray(Zd), np.ascontiguousarray(DZ),
+        gi, gv, np.ascontiguousarray(gap, dtype=float), u, v, a, r, slack, contact, heads_a,
+        np.asarray(sup, dtype=np.int64), MAX_ACTIVE_SET_ITERATIONS, force, pen, head, sup_h)
+    if fail >= 0:
+        if why == 1:
+            raise ConvergenceError(f"sparse solver: active set did not settle at t = {t[fail]:.4f} s")
+        raise ConvergenceError(f"sparse solver: the run diverged at t = {t[fail]:.4f} s, x = {x[fail, 0]:.2f} m")
     loop_s = time.perf_counter() - t_loop
     return SimulationResult(
         speed_m_s=system.speed_m_s, t_s=t, position_m=x, head_displacement_m=head,
