@@ -2,8 +2,8 @@
 pantograph travels the whole line), one core, each in a fresh process: the catenary's build, its
 factorisation (with the dropper columns), the time loop, the whole run as ``panto simulate`` does
 it (post-processing and writing the CSV files included) and the process's peak resident memory.
-Each line is solved whole (exact) and with ``run.moving_window: {}`` (the default 300 m either
-side of the pantograph, the far field left out); the window's statistics are printed against
+Each line is solved whole (exact) and with ``run.moving_window: {}`` (the defaults: 400 m behind
+and 500 m ahead of the pantograph, the far field left out); the window's statistics are printed against
 the whole line's. Then the time loop per metre travelled against the 13-span whole line, and the
 longest line's solve time against the 13-span line's.
 

@@ -1,6 +1,6 @@
 """The renumbered-band solver: the fast solver's method for a catenary whose matrices are not
 banded in the node-by-node numbering (a stitched catenary: a stitch wire's unknowns sit after the
-nodes'), in plain SciPy.
+nodes'), one lane at a time.
 
 The constant effective matrix ``A = a0 M + w1 (a1 C + K)`` (every dropper taut, no contact) is
 factorised once: its unknowns renumbered node by node with each stitch wire's unknowns beside the
@@ -9,10 +9,11 @@ Cholesky (LAPACK); slack droppers and contact enter each step as the low-rank co
 of :mod:`pantocli.solve.kernels` (the same small active-set system, solved exactly with the
 dropper columns ``Z_d = A^-1 D^T`` computed once and one contact column ``z_p = A^-1 g_p`` per
 pantograph and step). It agrees with the reference solver (``tests/validation/test_real_lines.py``)
-and costs, per step, one banded solve of the right-hand side and one per pantograph's contact
-column, in Python rather than compiled: measured on the Re330 line (15,355 unknowns) about 4 ms a
-step, against about 0.15 ms for a banded line of that size in the compiled solver and 5 - 10 ms in
-the reference solver.
+and costs, per step, one banded solve of the right-hand side and one per contact's column. The
+time loop is compiled (:func:`_loop`: the sweeps at a fixed width of :data:`W`, the products
+``M p + w1 C q`` over one ELL pattern, the contacts' geometry for every step computed up front):
+on the Re330 line (15,355 unknowns) about 0.96 ms a step, 4.4x its simple twin's in the batched
+compiled loop (``benchmarks/bench_stitched.py``); the same loop in Python took 2.1 ms (10.5x).
 """
 
 from __future__ import annotations
