@@ -93,19 +93,13 @@ def _solver(name: str):
 
 def check_solver(config: SimulationConfig, solver: str) -> None:
     """Refuse, before any work, what the chosen solver cannot run: ``run.moving_window`` is the
-    fast solver's, on catenaries without stitch wires (a simple catenary's unknowns run along the
-    line in one order; a line of tension sections numbers them section after section)."""
+    fast solver's (in its batched form and, for a stitched catenary, its renumbered-band form)."""
     if config.run.moving_window is None:
         return
     if solver != "fast":
         raise ModelError(f"run.moving_window: the {solver} solver solves the whole line (it is what the fast "
                          "solver's window is checked against); leave moving_window out (null) or use the fast solver",
                          field="run.moving_window")
-    cat = config.catenary
-    sections = [s.catenary for s in cat.sections] if isinstance(cat, LineConfig) else [cat]
-    if any(c.stitch_wire is not None for c in sections):
-        raise ModelError("run.moving_window: a catenary with stitch wires is solved whole (the sparse form); leave "
-                         "moving_window out (null) for it", field="run.moving_window")
 
 
 def evaluate(config: SimulationConfig, speed_km_h: float, res: SimulationResult, wall_time_s: float,

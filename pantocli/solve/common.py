@@ -220,3 +220,30 @@ def ell_values(A: sp.csr_matrix, cols: NDArray[np.int64]) -> NDArray[np.float64]
     real[:, 1:] = cols[:, 1:] > cols[:, :-1]
     real = np.cumprod(real, axis=1).astype(bool)
     return np.ascontiguousarray(np.where(real, vals, 0.0))
+
+
+def window_rows(rx: NDArray[np.float64], rear_m: NDArray[np.float64], front_m: NDArray[np.float64]) \
+        -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The rows ``[lo, hi)`` of a window from ``rear_m`` to ``front_m`` along the line (arrays: one
+    window per step), given each row's position ``rx``: every row before lo lies behind the rear
+    edge and every row from hi on ahead of the front edge, so that the rows outside are the far
+    field (lo: the first row not behind, by the running maximum of the positions; hi: one past the
+    last row not ahead, by the running minimum from the end). The rows run along the line in one
+    order, or section after section on a line of tension sections: there the window also takes in
+    whatever rows of the sections' ends lie between, in the numbering (more of the line solved,
+    never less)."""
+    first_not_behind = np.maximum.accumulate(rx)
+    last_not_ahead = np.minimum.accumulate(rx[::-1])[::-1]
+    return (np.searchsorted(first_not_behind, rear_m, side="left").astype(np.int64),
+            np.searchsorted(last_not_ahead, front_m, side="right").astype(np.int64))
+
+
+def window_steps(rx: NDArray[np.float64], rear_m: NDArray[np.float64], front_m: NDArray[np.float64],
+                 quantum: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """A moving window's rows ``[lo, hi)`` at every step (:func:`window_rows`), never moving back,
+    the start in steps of ``quantum`` rows (each move refactorises the rows after it)."""
+    n = rx.shape[0]
+    lo, hi = window_rows(rx, rear_m, front_m)
+    lo = np.maximum.accumulate(np.clip(lo // quantum * quantum, 0, n)).astype(np.int64)
+    hi = np.maximum.accumulate(np.clip(hi, 0, n)).astype(np.int64)
+    return np.minimum(lo, np.maximum(hi - quantum, 0)), hi

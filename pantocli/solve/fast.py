@@ -42,6 +42,7 @@ from pantocli.solve.common import (
     per_wire,
     static_state,
     time_grid,
+    window_steps,
     wire_heights,
 )
 from pantocli.solve.simd import LaneWidth
@@ -254,22 +255,6 @@ def row_positions_m(system: System) -> NDArray[np.float64]:
     return x
 
 
-def window_rows(rx: NDArray[np.float64], rear_m: NDArray[np.float64], front_m: NDArray[np.float64]) \
-        -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The rows ``[lo, hi)`` of a window from ``rear_m`` to ``front_m`` along the line (arrays: one
-    window per step), given each row's position ``rx``: every row before lo lies behind the rear
-    edge and every row from hi on ahead of the front edge, so that the rows outside are the far
-    field (lo: the first row not behind, by the running maximum of the positions; hi: one past the
-    last row not ahead, by the running minimum from the end). The rows run along the line in one
-    order, or section after section on a line of tension sections: there the window also takes in
-    whatever rows of the sections' ends lie between, in the numbering (more of the line solved,
-    never less)."""
-    first_not_behind = np.maximum.accumulate(rx)
-    last_not_ahead = np.minimum.accumulate(rx[::-1])[::-1]
-    return (np.searchsorted(first_not_behind, rear_m, side="left").astype(np.int64),
-            np.searchsorted(last_not_ahead, front_m, side="right").astype(np.int64))
-
-
 def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64], U: NDArray[np.float64],
             dinv: NDArray[np.float64], it: Integrator, G: int, L: int) -> kn.Window:
     """The rows each step solves: the whole line, or ``run.moving_window``'s rows from
@@ -287,11 +272,7 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
     alive = np.arange(n_t)[:, None] < ends[None, :]                     # (n_t, B)
     xa = np.where(alive[:, None, :], x, np.inf).min(axis=(1, 2))        # the last head of every lane
     xb = np.where(alive[:, None, :], x, -np.inf).max(axis=(1, 2))       # the first
-    q = kn.WINDOW_QUANTUM
-    lo, hi = window_rows(row_positions_m(s0), xa - mw.behind_m, xb + mw.ahead_m)
-    lo = np.maximum.accumulate(np.clip(lo // q * q, 0, n)).astype(np.int64)
-    hi = np.maximum.accumulate(np.clip(hi, 0, n)).astype(np.int64)
-    lo = np.minimum(lo, np.maximum(hi - q, 0))
+    lo, hi = window_steps(row_positions_m(s0), xa - mw.behind_m, xb + mw.ahead_m, kn.WINDOW_QUANTUM)
 
     def band(A: sp.spmatrix) -> NDArray[np.float64]:
         ab = np.zeros((n, BW + 1))
@@ -321,9 +302,6 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     if not systems:
         return []
     if not all(s.cat.banded for s in systems):      # a stitched catenary: the sparse-LU form, lane by lane
-        if systems[0].config.run.moving_window is not None:
-            raise ValueError("simulate_batch: run.moving_window on a stitched catenary (pantocli.simulation."
-                             "check_solver refuses it up front)")
         out_s: list[SimulationResult | ConvergenceError] = []
         for s in systems:
             try:

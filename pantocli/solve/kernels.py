@@ -59,7 +59,7 @@ Rows solved
 -----------
 Each step solves rows ``[lo, hi)`` (``Window``): the whole line, or with ``run.moving_window`` the
 rows from ``behind_m`` behind the last head to ``ahead_m`` ahead of the first
-(:func:`pantocli.solve.fast.window_rows`: on a line of tension sections, numbered section after
+(:func:`pantocli.solve.common.window_rows`: on a line of tension sections, numbered section after
 section, they take in whatever rows of the sections' ends lie between), with ``d = 0``
 outside (the far field at its static state: an approximation, stated and tested against the
 whole line). ``A``'s leading block ``[0, hi)`` has the leading rows of the whole line's factor

@@ -40,9 +40,10 @@ from pantocli.solve.common import (
     per_wire,
     static_state,
     time_grid,
+    window_steps,
     wire_heights,
 )
-from pantocli.solve.kernels import _solve_small
+from pantocli.solve.kernels import TAIL, WINDOW_QUANTUM, _solve_small
 
 
 def node_order(system: System) -> np.ndarray:
@@ -67,6 +68,7 @@ class BandedFactor:
         self.bandwidth = int(np.max(P.row[low] - P.col[low])) if P.nnz else 0
         ab = np.zeros((self.bandwidth + 1, A.shape[0]))
         ab[P.row[low] - P.col[low], P.col[low]] = P.data[low]      # lower form: ab[i - j, j] = A[i, j]
+        self.ab = ab
         self.cb = sla.cholesky_banded(ab, lower=True)
 
     def rows_and_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -84,6 +86,14 @@ class BandedFactor:
         iperm[self.perm] = np.arange(n)
         return Lr, Lc, 1.0 / self.cb[0], self.perm.astype(np.int64), iperm
 
+    def band_by_rows(self) -> np.ndarray:
+        """The renumbered A's band by rows, ``Ab[i, k] = A[i, i - k]``, padded to :data:`W`."""
+        n = self.ab.shape[1]
+        Ab = np.zeros((n, W + 1))
+        for k in range(self.bandwidth + 1):
+            Ab[k:, k] = self.ab[k, :n - k]
+        return Ab
+
     def solve(self, b: np.ndarray) -> np.ndarray:
         out = np.empty_like(b)
         out[self.perm] = sla.cho_solve_banded((self.cb, True), b[self.perm], check_finite=False)
@@ -91,34 +101,6 @@ class BandedFactor:
 
 
 W = 11      # the renumbered band's half-bandwidth at most (node_order): the sweeps' fixed width
-
-
-@njit(cache=True)
-def _band_solve(Lr, Lc, dinv, perm, b, y, out, start):
-    """``out = A^-1 b`` from the banded Cholesky factor ``L`` of A renumbered by ``perm``, by rows
-    (``Lr[i, k] = L[i, i - k]``, for the forward sweep) and by columns (``Lc[i, k] = L[i + k, i]``,
-    for the backward sweep), both padded with zeros to :data:`W` columns, ``dinv = 1 / diag(L)``;
-    the renumbered b is zero before row ``start`` (the sweep starts there). ``y`` (n + 2 W) is
-    work space whose first and last W entries stay zero, so that every row takes the same W
-    terms. In each row the far terms are summed first and the nearest row's last: one multiply-add
-    and one multiply on the chain of dependent rows."""
-    n = Lr.shape[0]
-    for i in range(W, W + start):
-        y[i] = 0.0
-    for i in range(start, n):
-        j = W + i
-        t = 0.0
-        for k in range(W, 1, -1):
-            t += Lr[i, k] * y[j - k]
-        y[j] = ((b[perm[i]] - t) - Lr[i, 1] * y[j - 1]) * dinv[i]
-    for i in range(n - 1, -1, -1):
-        j = W + i
-        t = 0.0
-        for k in range(W, 1, -1):
-            t += Lc[i, k] * y[j + k]
-        y[j] = ((y[j] - t) - Lc[i, 1] * y[j + 1]) * dinv[i]
-    for i in range(n):
-        out[perm[i]] = y[W + i]
 
 
 @njit(cache=True)
@@ -163,55 +145,220 @@ def _g_dot(gi, gv, st, q, x):
     return s
 
 
+PATCH_TOL = 4e-15       # a refactorised row equal to the whole line's within this (relative) ends a patch
+PATCH_MAX = 4096        # rows refactorised at most
+
+
 @njit(cache=True)
-def _loop(c, Lr, Lc, dinv, perm, iperm, cols, Mv, Cv, K, f, dm, dc, e0, kd, kc, Zd, DZ, gi, gv, gap,
-          u, v, a, r, slack, contact, heads, sup, max_iter, force, pen, head, sup_h):
+def _patch(Ab, Lr, Lc, dinv, Lr0, Lc0, dinv0, at, lo, hi):
+    """Put back the whole line's factor in the rows patched last (``at``: first row and count),
+    then refactorise the rows after ``lo`` for the block ``A[lo:hi, lo:hi]`` (renumbered; ``Ab[i,
+    k] = A[i, i - k]``) until five rows in a row equal the whole line's to :data:`PATCH_TOL`: the
+    Cholesky recursion forgets the block's edge within some 30 rows (as
+    :func:`pantocli.solve.kernels.patch_factor` for the banded lines). Nothing for lo = 0: the
+    leading block's factor is the whole line's."""
+    a, m = at[0], at[1]
+    for i in range(a, a + m):
+        for k in range(W + 1):
+            Lr[i, k] = Lr0[i, k]
+        dinv[i] = dinv0[i]
+    for i in range(max(a - W, 0), a + m):
+        for k in range(W + 1):
+            Lc[i, k] = Lc0[i, k]
+    at[0] = lo
+    at[1] = 0
+    if lo == 0:
+        return
+    i = lo
+    same = 0
+    while i < hi and i - lo < PATCH_MAX and (same < 5 or i - lo < W):
+        scale = 0.0
+        for k in range(W, 0, -1):
+            j = i - k
+            if j < lo:
+                Lr[i, k] = 0.0
+                continue
+            v = Ab[i, k]
+            for mm in range(k + 1, W + 1):
+                if i - mm < lo:
+                    break
+                v -= Lr[i, mm] * Lr[j, mm - k]
+            Lr[i, k] = v * dinv[j]
+            scale = max(scale, abs(Lr0[i, k]))
+        d = Ab[i, 0]
+        for k in range(1, W + 1):
+            d -= Lr[i, k] * Lr[i, k]
+        Lr[i, 0] = np.sqrt(d)
+        dinv[i] = 1.0 / Lr[i, 0]
+        for k in range(W + 1):
+            if i - k >= 0:
+                Lc[i - k, k] = Lr[i, k]
+        ok = abs(Lr[i, 0] * dinv0[i] - 1.0) <= PATCH_TOL
+        for k in range(1, W + 1):
+            ok = ok and abs(Lr[i, k] - Lr0[i, k]) <= PATCH_TOL * scale
+        same = same + 1 if ok else 0
+        i += 1
+    at[1] = i - lo
+
+
+@njit(cache=True)
+def _band_solve(Lr, Lc, dinv, perm, b, y, out, start, lo, hi, ncat):
+    """``out = A^-1 b`` on the rows ``[lo, hi)`` and the pantographs' ``[ncat, n)`` (renumbered;
+    the rest of ``out`` is left as it is), from the banded Cholesky factor ``L`` of the block (A
+    renumbered by ``perm``), by rows (``Lr[i, k] = L[i, i - k]``, for the forward sweep) and by
+    columns (``Lc[i, k] = L[i + k, i]``, for the backward sweep), both padded with zeros to
+    :data:`W` columns, ``dinv = 1 / diag(L)``; the renumbered b is zero before row ``start``
+    (the sweep starts there). ``y`` (n + 2 W) is work space; the W rows after ``hi`` are zeroed
+    (the block ends there), and the block's first rows have no terms before lo (their factor is
+    the block's: :func:`_patch`), so every row takes the same W terms. In each row the far terms
+    are summed first and the nearest row's last: one multiply-add and one multiply on the chain of
+    dependent rows. The pantographs' rows are a block of their own (A is block-diagonal)."""
+    n = Lr.shape[0]
+    start = max(start, lo)
+    for i in range(lo, min(start, hi)):
+        y[W + i] = 0.0
+    for i in range(hi, min(hi + W, ncat)):
+        y[W + i] = 0.0
+    for seg in range(2):
+        a, e = (start, hi) if seg == 0 else (ncat, n)
+        for i in range(a, e):
+            j = W + i
+            t = 0.0
+            for k in range(W, 1, -1):
+                t += Lr[i, k] * y[j - k]
+            y[j] = ((b[perm[i]] - t) - Lr[i, 1] * y[j - 1]) * dinv[i]
+    for seg in range(2):
+        a, e = (ncat, n) if seg == 0 else (lo, hi)
+        for i in range(e - 1, a - 1, -1):
+            j = W + i
+            t = 0.0
+            for k in range(W, 1, -1):
+                t += Lc[i, k] * y[j + k]
+            y[j] = ((y[j] - t) - Lc[i, 1] * y[j + 1]) * dinv[i]
+        for i in range(a, e):
+            out[perm[i]] = y[W + i]
+
+
+@njit(cache=True)
+def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, A, K, f, dm, dc, dlo, dhi, e0, kd,
+          kc, Zd, DZ, gi, gv, gap, u, v, a, r, slack, contact, heads, sup, max_iter, force, pen, head, sup_h):
     """The time loop of :func:`simulate_sparse`, compiled (the equations of
     :mod:`pantocli.solve.kernels`, one lane): each step's right-hand side, its solve and each
     contact's column by the banded factor, the small active-set system
     (:func:`pantocli.solve.kernels._solve_small`, iterated until the set repeats), the Newmark /
-    HHT update and the recorded channels. ``K`` = (indptr, indices, data) of K in CSR (HHT's
-    residual). Returns the step it failed at (-1: none), why (1: the active set did not settle;
-    2: the run diverged) and the active-set passes."""
+    HHT update and the recorded channels.
+
+    Each step solves the renumbered rows ``[win_lo[t], win_hi[t])`` and the pantographs' (the
+    whole line, or a moving window): the rows outside stay where they are (behind: frozen as the
+    window left them, their velocity and acceleration zero; ahead: at the static start), and the
+    window's equations are the whole line's with them known, ``A_ww u_w = b_w - A_wo u_o``
+    (``A`` in CSR, for the rows at the window's edges). The window's factor is the whole line's
+    with the rows after its start refactorised (:func:`_patch`) when it moves; the droppers taking
+    part are those whose column (renumbered rows ``[dlo, dhi)``) lies inside, the others held taut.
+    ``K`` = (indptr, indices, data) of K in CSR (HHT's residual). Returns the step it failed at
+    (-1: none), why (1: the active set did not settle; 2: the run diverged) and the active-set
+    passes."""
     a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
+    Ap, Ai, Ax = A
     Kp, Ki, Kx = K
     w1 = 1.0 - alpha
     n, nd = u.shape[0], dm.shape[0]
     n_t, nc = gi.shape[0], gi.shape[1]
     pv, qv, b, u0, un = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     y = np.zeros(n + 2 * W)
-    Zc = np.empty((nc, n))
+    Zc = np.zeros((nc, n))
     g1 = np.zeros(n)
     GZ = np.empty((nc, nd))
     GG = np.empty((nc, nc))
     du0 = np.empty(nd)
     gu0 = np.empty(nc)
-    e = np.empty(nd)
+    e = np.ones(nd)
     delta = np.empty(nc)
     As = np.empty((nd + nc, nd + nc))
     rhs = np.empty(nd + nc)
     S = np.empty(nd, dtype=np.int64)
     P = np.empty(nc, dtype=np.int64)
+    Wd = np.empty(nd, dtype=np.int64)      # the droppers inside the rows solved
+    Lr0, Lc0, dinv0 = Lr.copy(), Lc.copy(), dinv.copy()
+    at = np.zeros(2, dtype=np.int64)
+    rows = np.arange(n)                    # the rows solved (original numbering, ascending)
+    nr = n
+    cfc = np.empty(nc)
+    cfd = np.empty(nd)
+    lo, hi = 0, ncat
     iterations = 0
     for st in range(1, n_t):
-        for i in range(n):
+        lo_new, hi_new = win_lo[st], win_hi[st]
+        if lo_new != lo:
+            for ii in range(lo, lo_new):            # rows falling behind: frozen where they are
+                i = perm[ii]
+                v[i] = 0.0
+                a[i] = 0.0
+            _patch(Ab, Lr, Lc, dinv, Lr0, Lc0, dinv0, at, lo_new, hi_new)
+        if lo_new != lo or hi_new != hi:
+            lo, hi = lo_new, hi_new
+            nr = 0
+            for seg in range(2):
+                sa, se = (lo, hi) if seg == 0 else (ncat, n)
+                for ii in range(sa, se):
+                    rows[nr] = perm[ii]
+                    nr += 1
+            rows[:nr] = np.sort(rows[:nr])
+        for ir in range(nr):
+            i = rows[ir]
             pv[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
             qv[i] = a1 * u[i] + c4 * v[i] + c5 * a[i]
-        _rhs(cols, Mv, Cv, pv, qv, w1, b)
-        for i in range(n):
-            b[i] = b[i] + w1 * f[i] - alpha * r[i]
-        _band_solve(Lr, Lc, dinv, perm, b, y, u0, 0)          # u0 = A^-1 b
-        for q in range(nc):                                   # z_q = A^-1 g_q
+        # rows next to the window's edges: their neighbours outside as p = a0 u, q = a1 u (at rest)
+        for ii in range(max(lo - W, 0), lo):
+            i = perm[ii]
+            pv[i] = a0 * u[i]
+            qv[i] = a1 * u[i]
+        for ii in range(hi, min(hi + W, ncat)):
+            i = perm[ii]
+            pv[i] = a0 * u[i]
+            qv[i] = a1 * u[i]
+        for ir in range(nr):
+            i = rows[ir]
+            m = 0.0
+            d = 0.0
+            for k in range(cols.shape[1]):
+                cc = cols[i, k]
+                m += Mv[i, k] * pv[cc]
+                d += Cv[i, k] * qv[cc]
+            b[i] = (m + w1 * d) + w1 * f[i] - alpha * r[i]
+        # the rows outside, known: - A_wo u_o on the window's edge rows
+        for seg in range(2):
+            sa, se = (lo, min(lo + W, hi)) if seg == 0 else (max(hi - W, lo), hi)
+            if seg == 1 and sa < lo + W:
+                sa = lo + W
+            for ii in range(sa, se):
+                i = perm[ii]
+                s = 0.0
+                for k in range(Ap[i], Ap[i + 1]):
+                    jr = iperm[Ai[k]]
+                    if jr < lo or (hi <= jr < ncat):
+                        s += Ax[k] * u[Ai[k]]
+                b[i] -= s
+        _band_solve(Lr, Lc, dinv, perm, b, y, u0, 0, lo, hi, ncat)          # u0 = A^-1 b
+        for q in range(nc):                                                 # z_q = A^-1 g_q
             first = n
             for k in range(5):
                 g1[gi[st, q, k]] += gv[st, q, k]
                 if gv[st, q, k] != 0.0:
                     first = min(first, iperm[gi[st, q, k]])
-            _band_solve(Lr, Lc, dinv, perm, g1, y, Zc[q], first)
+            _band_solve(Lr, Lc, dinv, perm, g1, y, Zc[q], first, lo, hi, ncat)
             for k in range(5):
                 g1[gi[st, q, k]] = 0.0
+        nw = 0
+        for j in range(nd):
+            if lo <= dlo[j] and dhi[j] <= hi:
+                Wd[nw] = j
+                nw += 1
+            else:
+                slack[j] = False
         for q in range(nc):
-            for j in range(nd):
+            for jw in range(nw):
+                j = Wd[jw]
                 s = 0.0
                 for k in range(5):
                     s += gv[st, q, k] * Zd[gi[st, q, k], j]
@@ -219,15 +366,16 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, cols, Mv, Cv, K, f, dm, dc, e0, kd, kc, 
             for p in range(nc):
                 GG[q, p] = _g_dot(gi, gv, st, q, Zc[p])
             gu0[q] = _g_dot(gi, gv, st, q, u0) - gap[st, q]
-        for j in range(nd):
+        for jw in range(nw):
+            j = Wd[jw]
             du0[j] = e0[j] + u0[dm[j]] - u0[dc[j]]
         settled = False
         for _ in range(max_iter):
             iterations += 1
             ns = 0
-            for j in range(nd):
-                if slack[j]:
-                    S[ns] = j
+            for jw in range(nw):
+                if slack[Wd[jw]]:
+                    S[ns] = Wd[jw]
                     ns += 1
             npc = 0
             for q in range(nc):
@@ -248,18 +396,24 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, cols, Mv, Cv, K, f, dm, dc, e0, kd, kc, 
                 rhs[ns + i] = gu0[P[i]]
             if ns + npc and not _solve_small(As, rhs, ns + npc):
                 return st, 1, iterations
-            for i in range(n):
+            for jj in range(npc):
+                cfc[jj] = w1 * kc * rhs[ns + jj]
+            for jj in range(ns):
+                cfd[jj] = w1 * kd * rhs[jj]
+            for ir in range(nr):
+                i = rows[ir]
                 un[i] = u0[i]
             for jj in range(npc):
-                cf = w1 * kc * rhs[ns + jj]
-                for i in range(n):
-                    un[i] -= cf * Zc[P[jj], i]
+                for ir in range(nr):
+                    i = rows[ir]
+                    un[i] -= cfc[jj] * Zc[P[jj], i]
             for jj in range(ns):
-                cf = w1 * kd * rhs[jj]
-                for i in range(n):
-                    un[i] += cf * Zd[i, S[jj]]
+                for ir in range(nr):
+                    i = rows[ir]
+                    un[i] += cfd[jj] * Zd[i, S[jj]]
             same = True
-            for j in range(nd):
+            for jw in range(nw):
+                j = Wd[jw]
                 e[j] = e0[j] + un[dm[j]] - un[dc[j]]
                 if (e[j] < 0.0) != slack[j]:
                     same = False
@@ -274,22 +428,27 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, cols, Mv, Cv, K, f, dm, dc, e0, kd, kc, 
                 break
         if not settled:
             return st, 1, iterations
-        for i in range(n):
+        for ir in range(nr):
+            i = rows[ir]
             if not np.isfinite(un[i]):
                 return st, 2, iterations
-        for i in range(n):
+        for ir in range(nr):
+            i = rows[ir]
             an = a0 * (un[i] - u[i]) - a2 * v[i] - a3 * a[i]
             v[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * an)
             u[i] = un[i]
             a[i] = an
-        if alpha != 0.0:          # r = C v + K u + f_nl - f
-            _rhs(cols, Cv, Cv, v, v, 0.0, r)
-            for i in range(n):
+        if alpha != 0.0:          # r = C v + K u + f_nl - f on the rows solved
+            for ir in range(nr):
+                i = rows[ir]
                 s = 0.0
+                for k in range(cols.shape[1]):
+                    s += Cv[i, k] * v[cols[i, k]]
                 for k in range(Kp[i], Kp[i + 1]):
                     s += Kx[k] * u[Ki[k]]
-                r[i] += s - f[i]
-            for j in range(nd):
+                r[i] = s - f[i]
+            for jw in range(nw):
+                j = Wd[jw]
                 fd = -kd * min(e[j], 0.0)
                 r[dm[j]] += fd
                 r[dc[j]] -= fd
@@ -354,12 +513,28 @@ def simulate_sparse(system: System) -> SimulationResult:
                        system.n_wires, cpan.astype(np.int64), x)
     Mc, Cc, Kc = (sp.csr_matrix(m) for m in (M, C, K))
     cols = ell_pattern([Mc, Cc])
+    Lr, Lc, dinv, perm, iperm = lu.rows_and_columns()
+    ncat = cat.n
+    # the rows each step solves (renumbered): the whole line, or run.moving_window's
+    mw = run.moving_window
+    if mw is None:
+        win_lo, win_hi = np.zeros(n_t, dtype=np.int64), np.full(n_t, ncat, dtype=np.int64)
+    else:
+        key = cat.unknown_node_key()
+        rx = cat.mesh.x_m[np.floor(key[perm[:ncat]]).astype(np.int64)]
+        win_lo, win_hi = window_steps(rx, x.min(axis=1) - mw.behind_m, x.max(axis=1) + mw.ahead_m, WINDOW_QUANTUM)
+    # each dropper column's rows (renumbered), down to TAIL of its peak: a dropper takes part
+    # in a step's active set when they lie inside the rows solved
+    big = np.abs(Zd[perm[:ncat]]) > TAIL * np.abs(Zd).max(axis=0)
+    dlo = np.argmax(big, axis=0).astype(np.int64)
+    dhi = (ncat - np.argmax(big[::-1], axis=0)).astype(np.int64)
     t_loop = time.perf_counter()
     fail, why, iterations = _loop(
-        (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha), *lu.rows_and_columns(),
-        cols, ell_values(Mc, cols), ell_values(Cc, cols), (Kc.indptr, Kc.indices, Kc.data),
+        (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha), Lr, Lc, dinv, perm, iperm,
+        lu.band_by_rows(), win_lo, win_hi, ncat,
+        cols, ell_values(Mc, cols), ell_values(Cc, cols), (A.indptr, A.indices, A.data), (Kc.indptr, Kc.indices, Kc.data),
         np.ascontiguousarray(f, dtype=float), cat.dropper_m.astype(np.int64), cat.dropper_c.astype(np.int64),
-        np.asarray(e0, dtype=float), float(kd), float(kc), np.ascontiguousarray(Zd), np.ascontiguousarray(DZ),
+        dlo, dhi, np.asarray(e0, dtype=float), float(kd), float(kc), np.ascontiguousarray(Zd), np.ascontiguousarray(DZ),
         gi, gv, np.ascontiguousarray(gap, dtype=float), u, v, a, r, slack, contact, heads_a,
         np.asarray(sup, dtype=np.int64), MAX_ACTIVE_SET_ITERATIONS, force, pen, head, sup_h)
     if fail >= 0:

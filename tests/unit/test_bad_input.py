@@ -538,9 +538,6 @@ CASES.update({
                                         ["run.yaml: run.moving_window.behind"]),
     "moving_window_on_the_reference_solver": Case(_sim(_set("run.moving_window", {}), "--solver", "reference"),
                                                   ["run.moving_window", "reference solver solves the whole line"]),
-    "moving_window_on_a_stitched_catenary": Case(lambda tmp: ["simulate", str(CONFIGS / "re330-330.yaml"), "--set",
-                                                              "run.moving_window={}", "--out", "{out}"],
-                                                 ["run.moving_window", "stitch wires"]),
     "moving_window_in_a_reference_study": Case(lambda tmp: (
         _study(lambda d: d.update(solver="reference"))(tmp),
         (tmp / "tiny.yaml").write_text((tmp / "tiny.yaml").read_text().replace("run:", "run:\n  moving_window: {}", 1)),

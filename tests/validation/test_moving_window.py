@@ -30,8 +30,9 @@ from pantocli.model.system import build_system
 from pantocli.post.statistics import statistics
 from pantocli.simulation import batch_key, evaluate
 from pantocli.solve import kernels as kn
-from pantocli.solve.common import Integrator
-from pantocli.solve.fast import factorise, row_positions_m, simulate_batch, simulate_fast, window_rows
+from pantocli.solve.common import Integrator, window_rows
+from pantocli.solve.fast import factorise, row_positions_m, simulate_batch, simulate_fast
+from pantocli.solve.sparse import BandedFactor, W, _patch, node_order
 from tests.conftest import CONFIGS
 
 WITHIN = 1e-3        # the issue's criterion for the moving window: window statistics within 0.1 %
@@ -65,6 +66,51 @@ EN50318_LONG = {"catenary.n_spans": 20, "run.window_spans": [9, 10], "run.end_po
 
 def test_the_default_window_gives_the_whole_lines_statistics():
     _agree("s50-1-305.yaml", SEED_LONG)
+
+
+# the stitched Re330 (65 m spans) on 24 spans (1.56 km), the evaluation window over spans 11-12
+# (650 - 780 m): the renumbered-band form's window (900 m) is cut from the line on both sides
+RE330_LONG = {"catenary.n_spans": 24, "run.window_spans": [11, 12], "run.end_position_m": 850.0}
+
+
+def test_the_default_window_on_a_stitched_line():
+    # a coarser mesh and step than the shipped line's (the same model solved whole and windowed):
+    # measured 1e-11 relative on the worst statistic
+    _agree("re330-330.yaml", {**RE330_LONG, "run.element_length_m": 1.0, "run.time_step_s": 0.002})
+
+
+@pytest.mark.slow
+def test_the_default_window_on_the_stitched_line_as_shipped():
+    # the shipped mesh and step: measured 1e-11 relative (loop 14.0 s windowed, 20.2 s whole)
+    _agree("re330-330.yaml", RE330_LONG)
+
+
+def test_the_renumbered_bands_refactorised_rows_are_the_trailing_blocks_factor():
+    """The stitched line's window: the rows after its start refactorised (``sparse._patch``) are
+    the Cholesky factor of the renumbered A's trailing block (SciPy's, to 1e-13), and from where
+    the patch ends the whole line's rows are that factor's too (the recursion has forgotten the
+    edge); putting them back restores the whole line's factor exactly."""
+    cfg = load_config(CONFIGS / "re330-330.yaml")
+    system = build_system(cfg, cfg.run.speeds_km_h[0])
+    it = Integrator.from_run(cfg.run.integrator, cfg.run.hht_alpha, cfg.run.time_step_s)
+    M, C, K, _ = system.block_matrices()
+    lu = BandedFactor((it.a0 * M + it.w1 * (it.a1 * C + K)).tocsr(), node_order(system))
+    Lr, Lc, dinv, _, _ = lu.rows_and_columns()
+    whole = [x.copy() for x in (Lr, Lc, dinv)]
+    ncat, lo = system.cat.n, 6400
+    at = np.zeros(2, dtype=np.int64)
+    _patch(lu.band_by_rows(), Lr, Lc, dinv, *whole, at, lo, ncat)
+    m = int(at[1])
+    assert at[0] == lo and W <= m < 200
+    ref = sla.cholesky_banded(lu.ab[:, lo:ncat], lower=True)          # ref[k, j] = L[j + k, j]
+    ends = lo + m + 40
+    for k in range(lu.bandwidth + 1):
+        got = Lr[lo + k:ends, k]                                       # L[i, i - k], i from lo + k
+        want = ref[k, :ends - lo - k]
+        assert np.max(np.abs(got - want)) <= 1e-13 * np.max(np.abs(ref[0]))
+        assert np.array_equal(Lc[lo:ends - k, k], got)
+    _patch(lu.band_by_rows(), Lr, Lc, dinv, *whole, at, 0, ncat)          # back to the whole line
+    assert all(np.array_equal(a, b) for a, b in zip((Lr, Lc, dinv), whole, strict=True))
 
 
 @pytest.mark.slow
