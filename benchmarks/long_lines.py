@@ -7,7 +7,9 @@ and 500 m ahead of the pantograph, the far field left out); the window's statist
 the whole line's. Then the time loop per metre travelled against the 13-span whole line, and the
 longest line's solve time against the 13-span line's.
 
-    python benchmarks/long_lines.py [--spans 13 26 52 104] [--modes whole window]
+    python benchmarks/long_lines.py [--spans 13 26 52 104] [--modes whole window] [--config s50-1-305.yaml]
+
+``--config re330-330.yaml``: the stitched Re330 in the renumbered-band form.
 
 Not a test: nothing here asserts on time.
 """
@@ -35,12 +37,15 @@ from pantocli.solve.fast import factorise, simulate_batch
 from pantocli.api import simulate
 n = int(sys.argv[2])
 over = {"catenary.n_spans": n, **({"run.moving_window": {}} if sys.argv[3] == "window" else {})}
-cfg = load_config(os.path.join(sys.argv[1], "configs", "s50-1-305.yaml"), over)
+cfg = load_config(os.path.join(sys.argv[1], "configs", sys.argv[4]), over)
 t0 = time.perf_counter(); cat = build_catenary(cfg.catenary, cfg.run); t_build = time.perf_counter() - t0
-system = build_system(cfg, 305.0, cat)
+v = cfg.run.speeds_km_h[0]
+system = build_system(cfg, v, cat)
 it = Integrator.from_run(cfg.run.integrator, cfg.run.hht_alpha, cfg.run.time_step_s)
-t0 = time.perf_counter(); factorise(system, it); t_factor = time.perf_counter() - t0
-simulate_batch([build_system(load_config(os.path.join(sys.argv[1], "configs", "s50-1-305.yaml")), 305.0)])  # compile
+t_factor = float("nan")      # a stitched line's renumbered band is factorised inside its solve
+if system.cat.banded:
+    t0 = time.perf_counter(); factorise(system, it); t_factor = time.perf_counter() - t0
+simulate_batch([build_system(load_config(os.path.join(sys.argv[1], "configs", sys.argv[4])), v)])  # compile
 t0 = time.perf_counter(); res = simulate_batch([system])[0]; t_solve = time.perf_counter() - t0
 t0 = time.perf_counter()
 sim = simulate(cfg)
@@ -59,6 +64,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--spans", type=int, nargs="+", default=[13, 26, 52, 104])
     ap.add_argument("--modes", nargs="+", choices=["whole", "window"], default=["whole", "window"])
+    ap.add_argument("--config", default="s50-1-305.yaml", help="a shipped config (configs/): the line made longer")
     args = ap.parse_args()
     env = {**os.environ, **{v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                                               "NUMBA_NUM_THREADS")}}
@@ -69,7 +75,7 @@ def main() -> None:
     first = None
     for n in args.spans:
         for mode in args.modes:
-            out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), mode], capture_output=True,
+            out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), mode, args.config], capture_output=True,
                                  text=True, check=True, env=env)
             r = json.loads(out.stdout.strip().splitlines()[-1])
             rows[n, mode] = r

@@ -361,7 +361,9 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
                 j = Wd[jw]
                 s = 0.0
                 for k in range(5):
-                    s += gv[st, q, k] * Zd[gi[st, q, k], j]
+                    ii = iperm[gi[st, q, k]] - dlo[j]
+                    if 0 <= ii < dhi[j] - dlo[j]:
+                        s += gv[st, q, k] * Zd[j, ii]
                 GZ[q, j] = s
             for p in range(nc):
                 GG[q, p] = _g_dot(gi, gv, st, q, Zc[p])
@@ -408,9 +410,9 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
                     i = rows[ir]
                     un[i] -= cfc[jj] * Zc[P[jj], i]
             for jj in range(ns):
-                for ir in range(nr):
-                    i = rows[ir]
-                    un[i] += cfd[jj] * Zd[i, S[jj]]
+                j = S[jj]
+                for ii in range(dlo[j], dhi[j]):
+                    un[perm[ii]] += cfd[jj] * Zd[j, ii - dlo[j]]
             same = True
             for jw in range(nw):
                 j = Wd[jw]
@@ -466,6 +468,37 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
     return -1, 0, iterations
 
 
+DROPPER_CHUNK = 16      # dropper columns solved at a time (a chunk holds some 5 dense n x 16 copies)
+
+
+def _dropper_columns(lu: BandedFactor, D: sp.csr_matrix, ncat: int) \
+        -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The dropper columns ``z_j = A^-1 d_j`` on their own rows only: each solved over the line
+    (:data:`DROPPER_CHUNK` at a time) and kept on the renumbered rows ``[dlo[j], dhi[j])`` where
+    it is above TAIL of its peak (some 20 m either side of the dropper), ``Z[j, i - dlo[j]]``;
+    and ``DZ = D Z`` from the whole columns. Memory grows with the line's length, not its square
+    (a dense unknowns x droppers block is 1 GB on 104 spans of the Re330)."""
+    nd = D.shape[0]
+    DT = sp.csc_matrix(D.T)
+    DZ = np.empty((nd, nd))
+    parts, dlo, dhi = [], np.empty(nd, dtype=np.int64), np.empty(nd, dtype=np.int64)
+    for c0 in range(0, nd, DROPPER_CHUNK):
+        c1 = min(c0 + DROPPER_CHUNK, nd)
+        Z = lu.solve(np.ascontiguousarray(DT[:, c0:c1].toarray()))              # (n, chunk)
+        DZ[:, c0:c1] = D @ Z
+        Zr = Z[lu.perm[:ncat]]                       # renumbered catenary rows (the pantographs' are 0)
+        big = np.abs(Zr) > TAIL * np.abs(Zr).max(axis=0)
+        for k in range(c1 - c0):
+            rows = np.flatnonzero(big[:, k])
+            dlo[c0 + k], dhi[c0 + k] = rows[0], rows[-1] + 1
+            parts.append(Zr[rows[0]:rows[-1] + 1, k].copy())        # not a view: the chunk is let go
+    width = max(len(p) for p in parts) if parts else 1
+    Zs = np.zeros((nd, width))
+    for j, p in enumerate(parts):
+        Zs[j, :len(p)] = p
+    return Zs, dlo, dhi, DZ
+
+
 def simulate_sparse(system: System) -> SimulationResult:
     """Integrate the system in time from its static start (see :mod:`pantocli.solve.common`)."""
     run = system.config.run
@@ -475,8 +508,7 @@ def simulate_sparse(system: System) -> SimulationResult:
     lu = BandedFactor(A, node_order(system))
     D = dropper_vectors(system)
     kd, kc, e0 = system.cat.dropper_k_N_m, system.contact_stiffness_N_m, system.cat.dropper_e0_m
-    Zd = lu.solve(np.ascontiguousarray(D.T.toarray()))          # (n, nd) A^-1 d_j
-    DZ = np.asarray(D @ Zd)                                      # (nd, nd)
+    Zd, dlo, dhi, DZ = _dropper_columns(lu, D, system.cat.n)
 
     t = time_grid(system)
     x = system.positions_m(t)
@@ -523,11 +555,6 @@ def simulate_sparse(system: System) -> SimulationResult:
         key = cat.unknown_node_key()
         rx = cat.mesh.x_m[np.floor(key[perm[:ncat]]).astype(np.int64)]
         win_lo, win_hi = window_steps(rx, x.min(axis=1) - mw.behind_m, x.max(axis=1) + mw.ahead_m, WINDOW_QUANTUM)
-    # each dropper column's rows (renumbered), down to TAIL of its peak: a dropper takes part
-    # in a step's active set when they lie inside the rows solved
-    big = np.abs(Zd[perm[:ncat]]) > TAIL * np.abs(Zd).max(axis=0)
-    dlo = np.argmax(big, axis=0).astype(np.int64)
-    dhi = (ncat - np.argmax(big[::-1], axis=0)).astype(np.int64)
     t_loop = time.perf_counter()
     fail, why, iterations = _loop(
         (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha), Lr, Lc, dinv, perm, iperm,
