@@ -221,6 +221,28 @@ def test_a_response_takes_its_own_window(tmp_path):
     assert "en50119_pass@305kmh@400-450m" in row
 
 
+def test_a_stitched_overlap_through_the_moving_window(tmp_path):
+    """The moving window on a stitched line of two tension sections (the renumbered-band form,
+    the sections' unknowns ordered node by node, section after section): 150 m behind and 200 m
+    ahead gives the whole line's contact forces within 0.1 % (3.5e-11 relative measured); a window
+    of 50 m and 60 m does cut the line (2 % off measured), so the window is in effect."""
+    line = _line()
+    for sec in line["sections"]:
+        sec["catenary"]["stitch_wire"] = {"length_m": 8.0, "tension_N": 2500.0, "line_density_kg_m": 0.3,
+                                          "dropper_positions_m": [-2.0, 2.0]}
+    cfg = _config(tmp_path, line, start_position_m=300.0, end_position_m=560.0, window_spans=None,
+                  window_m=[415.0, 540.0], element_length_m=0.5)
+    whole = simulate_fast(build_system(cfg, V)).wire_force_N
+
+    def windowed(behind, ahead):
+        res = simulate_fast(build_system(cfg.updated({"run.moving_window": {"behind_m": behind, "ahead_m": ahead}}), V))
+        assert res.solver == "fast (renumbered band)"
+        return np.abs(res.wire_force_N - whole).max() / np.abs(whole).max()
+
+    assert windowed(150.0, 200.0) <= 1e-3
+    assert windowed(50.0, 60.0) > 1e-3
+
+
 def test_a_stitched_overlap_runs_in_the_renumbered_band_form(tmp_path):
     """Both sections stitched (a short stitch wire at every support): the line's matrices are not
     banded, the fast solver takes its renumbered-band form (the sections' unknowns ordered node by
