@@ -104,6 +104,76 @@ W = 11      # the renumbered band's half-bandwidth at most (node_order): the swe
 
 
 @njit(cache=True)
+def _local_solve(Lr, Lc, dinv, perm, b, y, out, first, last, lo, hi, ncat):
+    """A contact's column ``A^-1 g`` (g nonzero on the renumbered catenary rows ``[first, last]``
+    and the pantographs'), as :func:`_band_solve` but on its own rows: each sweep stops once W rows
+    in a row past the load have fallen below :data:`~pantocli.solve.kernels.TAIL` of the column's
+    peak (the columns decay by 40 orders of magnitude over some 20 m; the batched kernels'
+    ``solve_local`` does the same), and the rows beyond are zero. Writes ``out`` on the catenary
+    rows ``[zl, zh)`` and the pantographs' and returns (zl, zh)."""
+    n = Lr.shape[0]
+    first = max(first, lo)
+    if first >= hi:                 # no wire under the head: the head's part alone
+        first = hi
+    zh = first
+    peak = 0.0
+    quiet = 0
+    for i in range(first, hi):
+        j = W + i
+        t = 0.0
+        for k in range(W, 1, -1):
+            t += Lr[i, k] * y[j - k] if i - k >= first else 0.0
+        yi = ((b[perm[i]] - t) - (Lr[i, 1] * y[j - 1] if i > first else 0.0)) * dinv[i]
+        y[j] = yi
+        zh = i + 1
+        if i <= last:
+            peak = max(peak, abs(yi))
+        elif abs(yi) <= TAIL * peak:
+            quiet += 1
+            if quiet >= W:
+                break
+        else:
+            quiet = 0
+    for i in range(zh, min(zh + W, n)):
+        y[W + i] = 0.0
+    for i in range(ncat, n):
+        j = W + i
+        t = 0.0
+        for k in range(W, 1, -1):
+            t += Lr[i, k] * y[j - k] if i - k >= ncat else 0.0
+        y[j] = ((b[perm[i]] - t) - (Lr[i, 1] * y[j - 1] if i > ncat else 0.0)) * dinv[i]
+    for i in range(n - 1, ncat - 1, -1):
+        j = W + i
+        t = 0.0
+        for k in range(W, 1, -1):
+            t += Lc[i, k] * y[j + k]
+        y[j] = ((y[j] - t) - Lc[i, 1] * y[j + 1]) * dinv[i]
+        out[perm[i]] = y[j]
+    zl = zh
+    quiet = 0
+    peak = 0.0
+    for i in range(zh - 1, lo - 1, -1):
+        j = W + i
+        t = 0.0
+        for k in range(W, 1, -1):
+            t += Lc[i, k] * y[j + k] if i + k < zh else 0.0
+        yi = (((y[j] if i >= first else 0.0) - t) - (Lc[i, 1] * y[j + 1] if i + 1 < zh else 0.0)) * dinv[i]
+        y[j] = yi
+        out[perm[i]] = yi
+        zl = i
+        if i < first:
+            if abs(yi) <= TAIL * peak:
+                quiet += 1
+                if quiet >= W:
+                    break
+            else:
+                quiet = 0
+        else:
+            peak = max(peak, abs(yi))           # the solution's own scale (not the forward sweep's)
+    return zl, zh
+
+
+@njit(cache=True)
 def _rhs(cols, Mv, Cv, p, q, w1, out):
     """``out = M p + w1 C q`` over the union pattern of M and C (ELL, zero on the padding)."""
     for i in range(out.shape[0]):
@@ -267,6 +337,7 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
     pv, qv, b, u0, un = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     y = np.zeros(n + 2 * W)
     Zc = np.zeros((nc, n))
+    zlo, zhi = np.zeros(nc, dtype=np.int64), np.zeros(nc, dtype=np.int64)     # each column's rows (renumbered)
     g1 = np.zeros(n)
     GZ = np.empty((nc, nd))
     GG = np.empty((nc, nc))
@@ -340,13 +411,17 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
                         s += Ax[k] * u[Ai[k]]
                 b[i] -= s
         _band_solve(Lr, Lc, dinv, perm, b, y, u0, 0, lo, hi, ncat)          # u0 = A^-1 b
-        for q in range(nc):                                                 # z_q = A^-1 g_q
-            first = n
+        for q in range(nc):                             # z_q = A^-1 g_q, on its own rows
+            for ii in range(zlo[q], zhi[q]):            # last step's rows back to zero
+                Zc[q, perm[ii]] = 0.0
+            first, last = n, -1
             for k in range(5):
                 g1[gi[st, q, k]] += gv[st, q, k]
-                if gv[st, q, k] != 0.0:
-                    first = min(first, iperm[gi[st, q, k]])
-            _band_solve(Lr, Lc, dinv, perm, g1, y, Zc[q], first, lo, hi, ncat)
+                ik = iperm[gi[st, q, k]]
+                if gv[st, q, k] != 0.0 and ik < ncat:
+                    first = min(first, ik)
+                    last = max(last, ik)
+            zlo[q], zhi[q] = _local_solve(Lr, Lc, dinv, perm, g1, y, Zc[q], first, last, lo, hi, ncat)
             for k in range(5):
                 g1[gi[st, q, k]] = 0.0
         nw = 0
@@ -406,9 +481,11 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
                 i = rows[ir]
                 un[i] = u0[i]
             for jj in range(npc):
-                for ir in range(nr):
-                    i = rows[ir]
-                    un[i] -= cfc[jj] * Zc[P[jj], i]
+                q = P[jj]
+                for ii in range(zlo[q], zhi[q]):
+                    un[perm[ii]] -= cfc[jj] * Zc[q, perm[ii]]
+                for ii in range(ncat, n):
+                    un[perm[ii]] -= cfc[jj] * Zc[q, perm[ii]]
             for jj in range(ns):
                 j = S[jj]
                 for ii in range(dlo[j], dhi[j]):
