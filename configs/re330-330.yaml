@@ -2,7 +2,7 @@
 # seed paper's pantograph (Lee & Park, Table 1), run as the seed case is: 13 spans, the pantograph
 # starting at the second support, statistics over spans 9-10 (7 spans after the start, 3 before the
 # far anchor). The stitch wires' unknowns couple nodes 18 m apart, so the matrices are not banded:
-# the fast solver runs this line in its renumbered-band form (same equations, about 4.4x slower per step).
+# the fast solver runs this line in its renumbered-band form (same equations, about 4x slower per step).
 name: re330-330
 catenary: re330
 pantograph: lee-park-3dof

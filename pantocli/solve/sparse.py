@@ -11,9 +11,10 @@ dropper columns ``Z_d = A^-1 D^T`` computed once and one contact column ``z_p = 
 pantograph and step). It agrees with the reference solver (``tests/validation/test_real_lines.py``)
 and costs, per step, one banded solve of the right-hand side and one per contact's column. The
 time loop is compiled (:func:`_loop`: the sweeps at a fixed width of :data:`W`, the products
-``M p + w1 C q`` over one ELL pattern, the contacts' geometry for every step computed up front):
-on the Re330 line (15,355 unknowns) about 0.96 ms a step, 4.4x its simple twin's in the batched
-compiled loop (``benchmarks/bench_stitched.py``); the same loop in Python took 2.1 ms (10.5x).
+``M p + w1 C q`` over one ELL pattern, the contacts' geometry for every step computed up front,
+each contact's column on its own rows): on the Re330 line (15,355 unknowns) 3.4 - 4.4x its simple
+twin's time a step in the batched compiled loop (``benchmarks/bench_stitched.py``); the same loop
+in Python took 10.5x.
 """
 
 from __future__ import annotations
