@@ -357,7 +357,8 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
     nr = n
     cfc = np.empty(nc)
     cfd = np.empty(nd)
-    lo, hi = 0, ncat
+    lo, hi = 0, ncat            # the rows solved so far (the window's edges only move forward)
+    fresh = True                # rows[] to be built at the first step
     iterations = 0
     for st in range(1, n_t):
         lo_new, hi_new = win_lo[st], win_hi[st]
@@ -367,7 +368,8 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
                 v[i] = 0.0
                 a[i] = 0.0
             _patch(Ab, Lr, Lc, dinv, Lr0, Lc0, dinv0, at, lo_new, hi_new)
-        if lo_new != lo or hi_new != hi:
+        if lo_new != lo or fresh:       # the rows solved, ascending (memory order), anew when the start moves
+            fresh = False
             lo, hi = lo_new, hi_new
             nr = 0
             for seg in range(2):
@@ -376,6 +378,11 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
                     rows[nr] = perm[ii]
                     nr += 1
             rows[:nr] = np.sort(rows[:nr])
+        elif hi_new != hi:      # the front moved on (most steps): its new rows appended
+            for ii in range(hi, hi_new):
+                rows[nr] = perm[ii]
+                nr += 1
+            hi = hi_new
         for ir in range(nr):
             i = rows[ir]
             pv[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
