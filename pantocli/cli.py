@@ -157,7 +157,8 @@ def _simulate_checked(cfg, path: Path, option_of: dict[str, str], solver: str, q
     from pantocli.simulation import simulate as run_sim
 
     note = threading.Timer(3.0, lambda: click.echo(
-        "note: compiling the fast solver for this machine (once; about 30 s, cached afterwards)...", err=True))
+        "note: still running (a first run on this machine also compiles the fast solver: about 30 s, cached "
+        "afterwards)...", err=True))
     if solver == "fast" and not quiet:
         note.daemon = True
         note.start()
