@@ -175,19 +175,6 @@ def _local_solve(Lr, Lc, dinv, perm, b, y, out, first, last, lo, hi, ncat):
 
 
 @njit(cache=True)
-def _rhs(cols, Mv, Cv, p, q, w1, out):
-    """``out = M p + w1 C q`` over the union pattern of M and C (ELL, zero on the padding)."""
-    for i in range(out.shape[0]):
-        m = 0.0
-        d = 0.0
-        for k in range(cols.shape[1]):
-            c = cols[i, k]
-            m += Mv[i, k] * p[c]
-            d += Cv[i, k] * q[c]
-        out[i] = m + w1 * d
-
-
-@njit(cache=True)
 def _geometry(xn, elem_dofs, wire_nodes, wire_elems, heads, n_wires, cpan, x):
     """Each contact's sparse g at every step, as :meth:`System.contact_vector`: 5 indices and
     values, the head first (a fixed or absent wire unknown has index 0 and value 0)."""

@@ -221,15 +221,21 @@ def test_a_response_takes_its_own_window(tmp_path):
     assert "en50119_pass@305kmh@400-450m" in row
 
 
+def _stitched_line() -> dict:
+    """The test line with both sections stitched (a short stitch wire at every support)."""
+    line = _line()
+    for sec in line["sections"]:
+        sec["catenary"]["stitch_wire"] = {"length_m": 8.0, "tension_N": 2500.0, "line_density_kg_m": 0.3,
+                                          "dropper_positions_m": [-2.0, 2.0]}
+    return line
+
+
 def test_a_stitched_overlap_through_the_moving_window(tmp_path):
     """The moving window on a stitched line of two tension sections (the renumbered-band form,
     the sections' unknowns ordered node by node, section after section): 150 m behind and 200 m
     ahead gives the whole line's contact forces within 0.1 % (3.5e-11 relative measured); a window
     of 50 m and 60 m does cut the line (2 % off measured), so the window is in effect."""
-    line = _line()
-    for sec in line["sections"]:
-        sec["catenary"]["stitch_wire"] = {"length_m": 8.0, "tension_N": 2500.0, "line_density_kg_m": 0.3,
-                                          "dropper_positions_m": [-2.0, 2.0]}
+    line = _stitched_line()
     cfg = _config(tmp_path, line, start_position_m=300.0, end_position_m=560.0, window_spans=None,
                   window_m=[415.0, 540.0], element_length_m=0.5)
     whole = simulate_fast(build_system(cfg, V)).wire_force_N
@@ -247,10 +253,7 @@ def test_a_stitched_overlap_runs_in_the_renumbered_band_form(tmp_path):
     """Both sections stitched (a short stitch wire at every support): the line's matrices are not
     banded, the fast solver takes its renumbered-band form (the sections' unknowns ordered node by
     node, section after section), and it agrees with the reference solver through the transfer."""
-    line = _line()
-    for sec in line["sections"]:
-        sec["catenary"]["stitch_wire"] = {"length_m": 8.0, "tension_N": 2500.0, "line_density_kg_m": 0.3,
-                                          "dropper_positions_m": [-2.0, 2.0]}
+    line = _stitched_line()
     cfg = _config(tmp_path, line, start_position_m=410.0, end_position_m=440.0, window_spans=None,
                   window_m=[415.0, 440.0], element_length_m=0.5)
     s = build_system(cfg, V)
