@@ -8,6 +8,13 @@ the whole line's. Then the time loop per metre travelled against the 13-span who
 longest line's solve time against the 13-span line's.
 
     python benchmarks/long_lines.py [--spans 13 26 52 104] [--modes whole window] [--config s50-1-305.yaml]
+    python benchmarks/long_lines.py --lines 13:whole 104:window --repeat 5
+
+``--lines``: the runs as SPANS:MODE pairs instead of every mode of every span (the issue's
+figure: the 104-span line windowed against the 13-span line solved whole). ``--repeat N``: the
+whole list N times over, in turn (the machine's speed drifts within minutes: each round's ratio
+compares runs made one after the other), then the median of each figure and of the rounds'
+ratios.
 
 ``--config re330-330.yaml``: the stitched Re330 in the renumbered-band form.
 
@@ -19,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -65,35 +73,71 @@ def main() -> None:
     ap.add_argument("--spans", type=int, nargs="+", default=[13, 26, 52, 104])
     ap.add_argument("--modes", nargs="+", choices=["whole", "window"], default=["whole", "window"])
     ap.add_argument("--config", default="s50-1-305.yaml", help="a shipped config (configs/): the line made longer")
+    ap.add_argument("--lines", nargs="+", default=None, metavar="SPANS:MODE",
+                    help="the runs as spans:mode pairs (instead of --spans x --modes)")
+    ap.add_argument("--repeat", type=int, default=1, help="run the list this many times in turn; medians")
     args = ap.parse_args()
+    if args.lines:
+        args.runs = [(int(a), b) for a, b in (x.split(":") for x in args.lines)]
+    else:
+        args.runs = [(n, mode) for n in args.spans for mode in args.modes]
     env = {**os.environ, **{v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                                               "NUMBA_NUM_THREADS")}}
-    rows: dict[tuple[int, str], dict] = {}
     print(f"{'spans':>5s}{'mode':>8s}{'unknowns':>10s}{'steps':>8s}{'build [s]':>10s}{'factor [s]':>11s}"
           f"{'loop [s]':>10s}{'solve [s]':>10s}{'whole [s]':>10s}{'peak [MiB]':>11s}{'loop/m vs 13':>13s}"
           f"{'Fm, sd vs whole':>22s}")
+    rounds: list[dict[tuple[int, str], dict]] = []
+    for _ in range(args.repeat):
+        rows = {}
+        rounds.append(rows)
+        _one_round(args, env, rows)
+    if args.repeat > 1:
+        _medians(args, rounds)
+
+
+def _one_round(args, env, rows: dict[tuple[int, str], dict]) -> None:
+    """Each line of the list in a fresh process, one after the other; the ratios of this round."""
     first = None
-    for n in args.spans:
-        for mode in args.modes:
-            out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), mode, args.config], capture_output=True,
-                                 text=True, check=True, env=env)
-            r = json.loads(out.stdout.strip().splitlines()[-1])
-            rows[n, mode] = r
-            first = first or r
-            per_m = r["loop_s"] / r["travel_m"] / (first["loop_s"] / first["travel_m"])
-            ref = rows.get((n, "whole"))
-            diff = (f"{100 * (r['Fm_N'] / ref['Fm_N'] - 1):+.5f}%, {100 * (r['sd_N'] / ref['sd_N'] - 1):+.5f}%"
-                    if ref is not None and mode == "window" else "")
-            print(f"{r['spans']:5d}{mode:>8s}{r['unknowns']:10d}{r['steps']:8d}{r['build_s']:10.2f}"
-                  f"{r['factor_s']:11.2f}{r['loop_s']:10.2f}{r['solve_s']:10.2f}{r['whole_s']:10.2f}"
-                  f"{r['peak_MiB']:11.1f}{per_m:12.2f}x{diff:>22s}", flush=True)
-    a = first
-    for mode in args.modes:
-        b = rows[args.spans[-1], mode]
-        if b is not a:
-            print(f"{b['spans']} spans ({mode}) against {a['spans']} spans ({a['mode']}): solve "
-                  f"{b['solve_s'] / a['solve_s']:.1f}x, loop {b['loop_s'] / a['loop_s']:.1f}x for "
-                  f"{b['travel_m'] / a['travel_m']:.1f}x the distance travelled")
+    for n, mode in args.runs:
+        out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), mode, args.config], capture_output=True,
+                             text=True, check=True, env=env)
+        r = json.loads(out.stdout.strip().splitlines()[-1])
+        rows[n, mode] = r
+        first = first or r
+        per_m = r["loop_s"] / r["travel_m"] / (first["loop_s"] / first["travel_m"])
+        ref = rows.get((n, "whole"))
+        diff = (f"{100 * (r['Fm_N'] / ref['Fm_N'] - 1):+.5f}%, {100 * (r['sd_N'] / ref['sd_N'] - 1):+.5f}%"
+                if ref is not None and mode == "window" else "")
+        print(f"{r['spans']:5d}{mode:>8s}{r['unknowns']:10d}{r['steps']:8d}{r['build_s']:10.2f}"
+              f"{r['factor_s']:11.2f}{r['loop_s']:10.2f}{r['solve_s']:10.2f}{r['whole_s']:10.2f}"
+              f"{r['peak_MiB']:11.1f}{per_m:12.2f}x{diff:>22s}", flush=True)
+    for b in _longest(args, rows):
+        print(f"{b['spans']} spans ({b['mode']}) against {first['spans']} spans ({first['mode']}): solve "
+              f"{b['solve_s'] / first['solve_s']:.1f}x, loop {b['loop_s'] / first['loop_s']:.1f}x for "
+              f"{b['travel_m'] / first['travel_m']:.1f}x the distance travelled")
+
+
+def _longest(args, rows: dict[tuple[int, str], dict]) -> list[dict]:
+    """The runs of the longest line (other than the first run, the baseline)."""
+    top = max(n for n, _ in args.runs)
+    return [rows[k] for k in args.runs if k[0] == top and k != args.runs[0]]
+
+
+def _medians(args, rounds: list[dict[tuple[int, str], dict]]) -> None:
+    """The median of each line's loop and solve time over the rounds, and of the rounds' ratios of
+    the longest line's solve to the first run's."""
+    med = statistics.median
+    print(f"\nmedians of {len(rounds)} rounds:")
+    for key in args.runs:
+        rs = [r[key] for r in rounds]
+        print(f"{key[0]:5d}{key[1]:>8s}  loop {med(r['loop_s'] for r in rs):7.2f} s  solve "
+              f"{med(r['solve_s'] for r in rs):7.2f} s  peak {max(r['peak_MiB'] for r in rs):7.1f} MiB")
+    a = args.runs[0]
+    for b in _longest(args, rounds[0]):
+        key = (b["spans"], b["mode"])
+        ratios = sorted(r[key]["solve_s"] / r[a]["solve_s"] for r in rounds)
+        print(f"{key[0]} spans ({key[1]}) against {a[0]} spans ({a[1]}), solve: median {med(ratios):.1f}x "
+              f"(rounds, sorted: {', '.join(f'{x:.1f}' for x in ratios)})")
 
 
 if __name__ == "__main__":

@@ -82,11 +82,14 @@ Stages of a step
    contacts share a head).
 3. :func:`active_sets` -- per lane: the small system above, the correction coefficients
    ``w1 kd e_j`` and ``w1 kc delta_p``, the recorded channels.
-4. :func:`update_rhs_forward` -- one pass over the rows: apply the corrections, update the state
+4. :func:`correct_rows` -- the corrections ``sum_s csl[s] z_s - sum_p cpc[p] z_p``, each column
+   over its own rows; then :func:`update_rhs_forward` -- one pass over the rows: update the state
    at row i + 5, form the next right-hand side at row i (it needs rows i - 5 .. i + 5) and sweep
    it forward (``y = L^-1 b``) in place. Fusing the three keeps the pass to one read and one
-   write of each lane array: with 8 lanes these arrays no longer fit in the core's cache, and the
-   separate passes were bound by memory bandwidth.
+   write of each lane array. The pass costs about the same per row for one lane as for eight
+   (measured: 17 - 23 ns a row either way on the seed case): it is bound by the instructions
+   a row takes, not by memory, which is why the corrections' per-row checks of every column
+   (a fifth of the pass) moved out of it.
 
 Lanes: every lane array has shape (G, rows, L): G groups of L lanes (L = 1, 4 or 8, one
 ``Lanes(L)`` vector, :mod:`pantocli.solve.simd`); a row of a group is contiguous. Catenary data
@@ -364,24 +367,34 @@ def _lane_of(a, j, k, b):
 # the fused pass: corrections, state update, right-hand side, forward sweep
 
 
-@njit(cache=True, inline="always")
-def corrected(w, y, oj, j, g, B, cat, cor, nsl, npan):
-    """Row j's solution ``u1``: the uncorrected ``u0`` in ``st.y`` plus the corrections of the slack
-    droppers and the contacts (stage 4)."""
+@njit(cache=True, fastmath=_FM, inline="never")
+def correct_rows(w, g, cat, cor, nsl, y, lo, hi):
+    """Rows ``[lo, hi)`` of group g's uncorrected solution ``u0`` in ``y`` become ``u1``: the
+    corrections of the slack droppers and of the contacts (stage 4), each over its own rows only
+    (a column's support, a few hundred rows), before :func:`freeze_rows` and the fused pass read
+    them. Every row gets its terms in the same order as before (the slack droppers in the order
+    of ``cor.sl``, then the contacts), so the sums are the same to the bit; inside the fused pass
+    these per-row checks of every column cost a fifth of the pass."""
     L = y.shape[2]
-    u1 = load(w, y, oj)
+    B = y.shape[0] * L
+    o = g * y.shape[1] * L
+    lo = max(lo, 0)
     for k in range(nsl):
         s_ = cor.sl[k]
-        if cat.dlo[s_] <= j < cat.dhi[s_]:
-            u1 = u1 + load(w, cor.csl, k * B + g * L) * at_z(w, cat.Zd, s_, g, j - cat.dlo[s_])
-    for k in range(npan):
-        if cor.zlo[k] <= j < cor.zhi[k]:
-            u1 = u1 - load(w, cor.cpc, k * B + g * L) * at_z(w, cor.zc, k, g, j)
-    return u1
+        c = load(w, cor.csl, k * B + g * L)
+        d0 = cat.dlo[s_]
+        for j in range(max(lo, d0), min(hi, cat.dhi[s_])):
+            oj = o + j * L
+            store(y, oj, load(w, y, oj) + c * at_z(w, cat.Zd, s_, g, j - d0))
+    for k in range(cor.cpc.shape[0]):
+        c = load(w, cor.cpc, k * B + g * L)
+        for j in range(max(lo, cor.zlo[k]), min(hi, cor.zhi[k])):
+            oj = o + j * L
+            store(y, oj, load(w, y, oj) - c * at_z(w, cor.zc, k, g, j))
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def freeze_rows(w, g, do_update, hht, cat, st, cor, nsl, lo0, lo, hi, Kb, cpl):
+def freeze_rows(w, g, do_update, hht, cat, st, lo0, lo, hi, Kb, cpl):
     """The rows falling behind the moving window this step, ``[lo0, lo)``: frozen where they are.
     Their deviation stays in ``st.y`` (nothing writes rows before lo again), their velocity and
     acceleration are zero (p = q = 0), and the window's first five rows carry their stiffness
@@ -392,14 +405,11 @@ def freeze_rows(w, g, do_update, hht, cat, st, cor, nsl, lo0, lo, hi, Kb, cpl):
     that reach it (a clamp dragged along a vibrating wire does, and set the run unstable)."""
     y, p, q = st.y, st.p, st.q
     n, L = y.shape[1], y.shape[2]
-    B = y.shape[0] * L
     o = g * n * L
-    npan = cor.cpc.shape[0]
     lo0 = max(lo0, 0)
     if do_update:
         for j in range(lo0, min(lo, hi)):
             oj = o + j * L
-            store(y, oj, corrected(w, y, oj, j, g, B, cat, cor, nsl, npan))
             store(p, oj, zeros(w))
             store(q, oj, zeros(w))
             if hht:
@@ -415,7 +425,7 @@ def freeze_rows(w, g, do_update, hht, cat, st, cor, nsl, lo0, lo, hi, Kb, cpl):
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi, cap, cpl):
+def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
     """One pass over the rows of group g (see the module docstring, stage 4): the state update
     of the rows that moved this step, ``[lo, hi)`` (none after hi has left its static start),
     and the right-hand side of the next step from row lo, swept forward past hi until the swept
@@ -423,12 +433,12 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi, cap, 
     of the line or of the moving window). Returns the next step's front: one past the last row
     swept above FRONT_TOL of the peak, and at least hi (rows with a state of their own).
 
-    Reads the uncorrected solution ``u0`` from ``st.y``; applies the corrections
-    ``sum_s csl[s] z_s - sum_p cpc[p] z_p``; updates the state (p, q; and s, acc, res for HHT)
-    five rows ahead of the right-hand side, which needs rows i - 5 .. i + 5; writes the
-    forward-swept right-hand side of the next step back into ``st.y``. With ``do_update`` False
-    (the first step) the state is taken as it is. Rows behind a moving window's start lo are
-    :func:`freeze_rows`' (called first): their coupling into rows lo .. lo + 4 is ``cpl[g]``.
+    Reads the corrected solution ``u1`` from ``st.y`` (:func:`correct_rows`, called first);
+    updates the state (p, q; and s, acc, res for HHT) five rows ahead of the right-hand side,
+    which needs rows i - 5 .. i + 5; writes the forward-swept right-hand side of the next step
+    back into ``st.y``. With ``do_update`` False (the first step) the state is taken as it is.
+    Rows behind a moving window's start lo are :func:`freeze_rows`' (called first): their
+    coupling into rows lo .. lo + 4 is ``cpl[g]``.
     """
     a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
     w1 = 1.0 - alpha
@@ -439,7 +449,6 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi, cap, 
     lo = max(lo, 0)     # rows are never negative: lets the compiler drop negative-index checks
     cols, Mv, Cv, U = cat.cols, cat.Mv, cat.Cv, cat.U
     K = cols.shape[1]
-    npan = cor.cpc.shape[0]
     f1 = zeros(w)
     f2 = zeros(w)
     f3 = zeros(w)
@@ -457,7 +466,7 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, cor, nsl, lo, hi, cap, 
     for j in range(lo, cap + BAND):
         if j < hi and do_update:
             oj = o + j * L
-            u1 = corrected(w, y, oj, j, g, B, cat, cor, nsl, npan)
+            u1 = load(w, y, oj)          # corrected already (correct_rows)
             acc = a0 * u1 - load(w, p, oj)
             if hht:
                 v1 = load(w, st.s, oj) + (dt * gamma) * acc
@@ -1126,8 +1135,8 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
     hi = min(hi, cap1)
     front = hi
     for g in range(G):
-        freeze_rows(w, g, False, hht, cat, st, cor, 0, lo1, lo1, hi, win.Kb, win.cpl)
-        front = max(front, update_rhs_forward(w, g, False, hht, c, cat, st, cor, 0, lo1, hi, cap1, win.cpl))
+        freeze_rows(w, g, False, hht, cat, st, lo1, lo1, hi, win.Kb, win.cpl)
+        front = max(front, update_rhs_forward(w, g, False, hht, c, cat, st, lo1, hi, cap1, win.cpl))
     pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
         lo = win.lo[step]
@@ -1165,9 +1174,10 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
                 patch_factor(cat.U, cat.dinv, win, lo1)
             front = hi
             for g in range(G):
+                correct_rows(w, g, cat, cor, nsl, st.y, lo, hi)
                 if lo1 != lo:
-                    freeze_rows(w, g, True, hht, cat, st, cor, nsl, lo, lo1, hi, win.Kb, win.cpl)
-                front = max(front, update_rhs_forward(w, g, True, hht, c, cat, st, cor, nsl, lo1, hi, cap1, win.cpl))
+                    freeze_rows(w, g, True, hht, cat, st, lo, lo1, hi, win.Kb, win.cpl)
+                front = max(front, update_rhs_forward(w, g, True, hht, c, cat, st, lo1, hi, cap1, win.cpl))
             t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
             t5 = cycles()
