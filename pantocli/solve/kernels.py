@@ -1177,7 +1177,13 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
                 correct_rows(w, g, cat, cor, nsl, st.y, lo, hi)
                 if lo1 != lo:
                     freeze_rows(w, g, True, hht, cat, st, lo, lo1, hi, win.Kb, win.cpl)
-                front = max(front, update_rhs_forward(w, g, True, hht, c, cat, st, lo1, hi, cap1, win.cpl))
+                # hht as a literal: the Newmark pass compiled without the HHT terms (fewer values live
+                # across the row loop, fewer of them spilled to the stack)
+                if hht:
+                    f = update_rhs_forward(w, g, True, True, c, cat, st, lo1, hi, cap1, win.cpl)
+                else:
+                    f = update_rhs_forward(w, g, True, False, c, cat, st, lo1, hi, cap1, win.cpl)
+                front = max(front, f)
             t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
             t5 = cycles()
