@@ -107,7 +107,7 @@ from numba import njit
 from numba.extending import overload
 
 from pantocli.model.contact import contact_geometry
-from pantocli.solve.simd import absmax, absmin, cycles, load, maxabs, splat, store, zeros
+from pantocli.solve.simd import absmax, absmin, bload, cycles, iat, load, maxabs, splat, store, zeros
 
 _FM = {"contract"}      # fused multiply-add only; no reassociation
 
@@ -168,7 +168,7 @@ def at(w, a, g, i, k):
 @overload(at)
 def _at(w, a, g, i, k):
     if a.ndim == 2:
-        return lambda w, a, g, i, k: splat(w, a[i, k])
+        return lambda w, a, g, i, k: bload(w, a, i * a.shape[1] + k)
     if a.ndim == 4:
         def impl(w, a, g, i, k):
             return load(w, a, ((g * a.shape[1] + i) * a.shape[2] + k) * a.shape[3])
@@ -184,7 +184,7 @@ def at1(w, a, g, i):
 @overload(at1)
 def _at1(w, a, g, i):
     if a.ndim == 1:
-        return lambda w, a, g, i: splat(w, a[i])
+        return lambda w, a, g, i: bload(w, a, i)
     if a.ndim == 3:
         return lambda w, a, g, i: load(w, a, (g * a.shape[1] + i) * a.shape[2])
     return None
@@ -478,7 +478,6 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
             store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
         r = j - BAND
         if r >= lo:
-            r = max(r, 0)       # the same row (lo >= 0), known not negative: no negative-index checks
             orr = o + r * L
             # M p + w1 C q over the row's entries, in four partial sums: one running sum would be
             # a chain of 2 K dependent multiply-adds (measured 1.3x slower for the whole pass)
@@ -487,27 +486,28 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
             d0 = zeros(w)
             d1 = zeros(w)
             k = 0
+            rk = r * K
             while k + 1 < K:
-                ca, cb = o + cols[r, k] * L, o + cols[r, k + 1] * L
+                ca, cb = o + iat(cols, rk + k) * L, o + iat(cols, rk + k + 1) * L
                 m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
                 d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
                 m1 = m1 + at(w, Mv, g, r, k + 1) * load(w, p, cb)
                 d1 = d1 + at(w, Cv, g, r, k + 1) * load(w, q, cb)
                 k += 2
             if k < K:
-                ca = o + cols[r, k] * L
+                ca = o + iat(cols, rk + k) * L
                 m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
                 d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
             b = (m0 + m1) + w1 * (d0 + d1)
             if r < lo + BAND:    # the frozen rows' stiffness coupling
                 b = b - w1 * load(w, cpl, (g * BAND + r - lo) * L)
-            while kf < nf and cat.frow[kf] == r:
+            while kf < nf and iat(cat.frow, kf) == r:
                 b = b + w1 * load(w, cat.fval, kf * B + g * L)
                 kf += 1
             if hht:
                 ma = zeros(w)
                 for k in range(K):
-                    ma = ma + at(w, Mv, g, r, k) * load(w, st.acc, o + cols[r, k] * L)
+                    ma = ma + at(w, Mv, g, r, k) * load(w, st.acc, o + iat(cols, rk + k) * L)
                 res = -(ma + alpha * load(w, st.res, orr)) * (1.0 / w1)
                 store(st.res, orr, res)
                 b = b - alpha * res

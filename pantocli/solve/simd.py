@@ -172,6 +172,33 @@ def load(typingctx, width, arr, idx):
 
 
 @intrinsic
+def bload(typingctx, width, arr, idx):
+    """``arr``'s value at flat element index ``idx`` (a C-contiguous float64 array) in every lane:
+    ``splat(w, arr.flat[idx])`` without numba's negative-index wraparound, whose select on every
+    index kept the compiler from stepping a row's pointer along the fused pass's loop."""
+    w = width.w
+    if not (isinstance(arr, types.Array) and arr.dtype == types.float64 and arr.layout == "C"):
+        return None
+
+    def codegen(context, builder, sig, args):
+        return _splat(builder, builder.load(_data_ptr(context, builder, sig.args[1], args[1], args[2])), w)
+
+    return LanesType(w)(width, arr, idx), codegen
+
+
+@intrinsic
+def iat(typingctx, arr, idx):
+    """``arr.flat[idx]`` of a C-contiguous int64 array, without the negative-index wraparound."""
+    if not (isinstance(arr, types.Array) and arr.dtype == types.int64 and arr.layout == "C"):
+        return None
+
+    def codegen(context, builder, sig, args):
+        return builder.load(_data_ptr(context, builder, sig.args[0], args[0], args[1]))
+
+    return types.int64(arr, idx), codegen
+
+
+@intrinsic
 def store(typingctx, arr, idx, v):
     """Write the W values of ``v`` to flat element index ``idx`` of a C-contiguous float64 array."""
     if not (isinstance(v, LanesType) and isinstance(arr, types.Array) and arr.layout == "C"):
@@ -317,4 +344,5 @@ def cycles(typingctx):
     return types.int64(), codegen
 
 
-__all__ = ["LaneWidth", "LanesType", "absmax", "absmin", "cycles", "load", "maxabs", "splat", "store", "zeros"]
+__all__ = ["LaneWidth", "LanesType", "absmax", "absmin", "bload", "cycles", "iat", "load", "maxabs", "splat", "store",
+           "zeros"]
