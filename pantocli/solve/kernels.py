@@ -87,9 +87,10 @@ Stages of a step
    at row i + 5, form the next right-hand side at row i (it needs rows i - 5 .. i + 5) and sweep
    it forward (``y = L^-1 b``) in place. Fusing the three keeps the pass to one read and one
    write of each lane array. The pass costs about the same per row for one lane as for eight
-   (measured: 17 - 23 ns a row either way on the seed case): it is bound by the instructions
-   a row takes, not by memory, which is why the corrections' per-row checks of every column
-   (a fifth of the pass) moved out of it.
+   (measured: 20 - 25 ns a row either way on the seed line, before the changes that named
+   this): it is bound by the instructions a row takes, not by memory, which is why the
+   corrections' per-row checks of every column (a fifth of the pass) moved out of it, and why
+   the shared arrays are read through raw-pointer loads (:func:`pantocli.solve.simd.bload`).
 
 Lanes: every lane array has shape (G, rows, L): G groups of L lanes (L = 1, 4 or 8, one
 ``Lanes(L)`` vector, :mod:`pantocli.solve.simd`); a row of a group is contiguous. Catenary data

@@ -188,3 +188,22 @@ def test_lanes_at_different_speeds_with_their_own_catenaries(tiny_path):
     lanes = simulate_batch(systems)
     for sys_, lane in zip(systems, lanes, strict=True):
         _assert_lane_equals_single(lane, simulate_fast(sys_))
+
+
+def test_raw_pointer_loads_read_the_flat_element():
+    """simd.bload (a float64 value in every lane) and simd.iat (an int64), which the fused pass
+    reads its shared arrays through, read the element at a C array's flat index."""
+    from numba import njit
+
+    from pantocli.solve.simd import LaneWidth, bload, iat, store
+
+    @njit
+    def read(w, a, ia, out):
+        store(out, 0, bload(w, a, 7))
+        return iat(ia, 5)
+
+    a = np.arange(12.0).reshape(3, 4)
+    ia = np.arange(10, 22, dtype=np.int64).reshape(3, 4)
+    out = np.zeros(4)
+    assert read(LaneWidth(4), a, ia, out) == ia.flat[5]
+    assert np.array_equal(out, np.full(4, a.flat[7]))
