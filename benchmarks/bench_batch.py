@@ -12,6 +12,12 @@ Then the peak resident memory of a process that runs one batch of 16 (a fresh su
 figure, so the peak is that batch's).
 
     python benchmarks/bench_batch.py
+    python benchmarks/bench_batch.py --rounds 5
+
+``--rounds N``: the single run and the batches of 8 (pantograph, catenary, irregular-line and
+mixed-speed variants) timed once each, in turn, N times over; the medians, and the median of each
+round's ratio to that round's single run. On a machine whose speed drifts within minutes (this
+one: up to 1.6x) these ratios hold where the default run's (each case timed minutes apart) swing.
 
 Not a test: nothing here asserts on time.
 """
@@ -99,14 +105,41 @@ def memory(n: int) -> None:
     print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)   # kB on Linux
 
 
+def in_turn(rounds: int) -> None:
+    """The cases timed once each, in turn, ``rounds`` times; medians and the rounds' ratios."""
+    import statistics
+
+    cfg = load_config(ROOT / "configs" / "s50-1-305.yaml")
+    cases = {"single run": variants(cfg, "pantograph", 1)}
+    for kind in ("pantograph", "catenary", "irregular-line", "mixed-speed"):
+        cases[f"8 {kind} variants"] = variants(cfg, kind, 8)
+    for systems in cases.values():
+        simulate_batch(systems)     # compile or load the numba cache
+    us: dict[str, list[float]] = {k: [] for k in cases}
+    for _ in range(rounds):
+        for label, systems in cases.items():
+            loop, _, res, _ = timed(systems, 1)
+            us[label].append(loop / len(systems) / (len(res[0].t_s) - 1) * 1e6)
+    print(f"seed case, one core, {rounds} rounds in turn (us per variant-step; the mixed speeds per step of "
+          f"the slowest lane)")
+    print(f"{'':28s}{'median':>9s}{'range':>18s}{'throughput vs single (median of rounds)':>42s}")
+    for label, v in us.items():
+        ratio = statistics.median(a / b for a, b in zip(us["single run"], v, strict=True))
+        print(f"{label:28s}{statistics.median(v):9.1f}{f'{min(v):.1f} - {max(v):.1f}':>18s}{ratio:41.2f}x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--memory", type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--rounds", type=int, default=None, help="time the main cases in turn, this many rounds")
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     if args.memory is not None:
         memory(args.memory)
+        return
+    if args.rounds is not None:
+        in_turn(args.rounds)
         return
     cfg = load_config(ROOT / "configs" / "s50-1-305.yaml")
     single = variants(cfg, "pantograph", 1)
