@@ -13,7 +13,9 @@ loop vectoriser, 8 lanes, 93 us (1.4x).
 
 The kernels are written once for a lane width marker ``LaneWidth(W)``; numba compiles one
 specialisation per width: ``W = 1`` (a single run: plain scalar code, the five carried values in
-scalar registers) and ``W = 4`` (batches: four lanes per AVX vector). Every operation rounds like
+scalar registers), ``W = 2`` and ``4`` (small batches) and ``W = 8`` (big batches: eight lanes in
+one AVX-512 register where the processor has them; LLVM splits the vector into two AVX halves
+where it does not). Every operation rounds like
 the scalar one (multiply and add may be fused to an FMA, as the scalar kernels allow), so a lane
 gives the single run's numbers up to the order of operations.
 """
@@ -54,7 +56,9 @@ class LaneWidth:
 class LaneWidthType(types.Type):
     def __init__(self, w: int):
         self.w = w
-        super().__init__(name=f"LaneWidth({w})")
+        # the vector layout is part of the name, so part of every cached kernel's signature: a
+        # change of _HALF recompiles the kernels (numba's cache keys on kernels.py's own source)
+        super().__init__(name=f"LaneWidth({w}, vectors of {min(w, _HALF)})")
 
 
 class LanesType(types.Type):
@@ -86,7 +90,11 @@ def _unbox_lane_width(typ, obj, c):
     return NativeValue(c.context.get_constant_null(typ))
 
 
-_HALF = 4   # widest vector used: 4 doubles (AVX); 8 lanes are two of them (two independent chains)
+# widest vector used: 8 doubles, one AVX-512 register. Measured against a pair of 4-vectors (two
+# independent chains a sweep), six pairs in turn on this machine: 8 pantograph variants 0.57 - 0.94x
+# the time (median 0.9x), 8 catenary variants 0.87 - 1.22x (no gain: they stream per-lane factors);
+# every result the same to the bit
+_HALF = 8
 
 
 def _vty(w: int) -> ir.VectorType:
@@ -94,7 +102,7 @@ def _vty(w: int) -> ir.VectorType:
 
 
 def _lty(w: int):
-    """LLVM type of Lanes(w): one vector up to 4 lanes, a pair of 4-vectors for 8."""
+    """LLVM type of Lanes(w): one vector up to _HALF lanes, a struct of _HALF-vectors above it."""
     return _vty(w) if w <= _HALF else ir.LiteralStructType([_vty(_HALF)] * (w // _HALF))
 
 

@@ -207,3 +207,28 @@ def test_raw_pointer_loads_read_the_flat_element():
     out = np.zeros(4)
     assert read(LaneWidth(4), a, ia, out) == ia.flat[5]
     assert np.array_equal(out, np.full(4, a.flat[7]))
+
+
+def test_eight_lanes_in_one_vector_give_each_lane_its_own_values():
+    """Lanes(8) is one 8-double vector (simd._HALF): loads, stores, arithmetic and the lane
+    reductions keep each lane's value, and the vector layout is part of the kernels' cache key."""
+    from numba import njit, typeof
+
+    from pantocli.solve import simd
+    from pantocli.solve.simd import LaneWidth, absmax, absmin, load, maxabs, splat, store
+
+    @njit
+    def f(w, a, out):
+        x = load(w, a, 0)
+        y = load(w, a, 8)
+        store(out, 0, x * splat(w, 2.0) - y)
+        store(out, 8, maxabs(x, y))
+        return absmax(y), absmin(y)
+
+    a = np.concatenate([np.arange(1.0, 9.0), -np.arange(10.0, 90.0, 10.0)])
+    out = np.zeros(16)
+    hi, lo = f(LaneWidth(8), a, out)
+    assert np.array_equal(out[:8], 2.0 * a[:8] - a[8:])
+    assert np.array_equal(out[8:], np.maximum(np.abs(a[:8]), np.abs(a[8:])))
+    assert (hi, lo) == (80.0, 10.0)
+    assert f"vectors of {min(8, simd._HALF)}" in str(typeof(LaneWidth(8)))
