@@ -45,25 +45,12 @@ from pantocli.solve.common import (
     window_steps,
     wire_heights,
 )
+from pantocli.solve.lanes import lane_layout
 from pantocli.solve.simd import LaneWidth
 from pantocli.solve.sparse import simulate_sparse
 
 BW = kn.BAND
 _ONE = LaneWidth(1)
-
-
-LANES = 8   # lanes per group of a big batch: one AVX-512 vector of 8 (simd._HALF)
-
-
-def lane_layout(n_lanes: int) -> tuple[int, int]:
-    """Groups G and lanes per group L of a batch: a single run is one scalar lane (L = 1); 2, 3-4
-    and 5-8 lanes take one vector of 2, 4 or 8; more go in groups of 8, the
-    last one padded with copies of the first lane."""
-    if n_lanes <= 2:
-        return 1, n_lanes
-    if n_lanes <= 4:
-        return 1, 4
-    return -(-n_lanes // LANES), LANES
 
 
 @dataclass(frozen=True)

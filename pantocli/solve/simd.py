@@ -13,9 +13,10 @@ loop vectoriser, 8 lanes, 93 us (1.4x).
 
 The kernels are written once for a lane width marker ``LaneWidth(W)``; numba compiles one
 specialisation per width: ``W = 1`` (a single run: plain scalar code, the five carried values in
-scalar registers), ``W = 2`` and ``4`` (small batches) and ``W = 8`` (big batches: eight lanes in
-one AVX-512 register where the processor has them; LLVM splits the vector into two AVX halves
-where it does not). Every operation rounds like
+scalar registers), ``W = 2`` and ``4`` (small batches), ``W = 8`` (eight lanes in one AVX-512
+register where the processor has them; LLVM splits the vector into two AVX halves where it does
+not) and ``W = 16`` (big batches: two 8-vectors, two independent chains a sweep, every shared
+value loaded once for 16 lanes). Every operation rounds like
 the scalar one (multiply and add may be fused to an FMA, as the scalar kernels allow), so a lane
 gives the single run's numbers up to the order of operations.
 """
@@ -45,8 +46,8 @@ class LaneWidth:
     """Python-side marker: pass ``LaneWidth(4)`` to a kernel to compile its 4-lane version."""
 
     def __init__(self, w: int):
-        if w not in (1, 2, 4, 8):
-            raise ValueError(f"lane width must be 1, 2, 4 or 8 (given {w})")
+        if w not in (1, 2, 4, 8, 16):
+            raise ValueError(f"lane width must be 1, 2, 4, 8 or 16 (given {w})")
         self.w = w
 
     def __repr__(self) -> str:

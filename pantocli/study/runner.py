@@ -219,9 +219,10 @@ def plan_batches(specs: list[RunSpec], n_jobs: int, batch: int | None) -> list[l
     speeds may differ) are grouped, in order of their speeds within a group (a batch runs until
     its slowest lane is done, so close speeds go together). With ``batch`` given, each group is
     cut into batches of that many runs.
-    By default a group gets enough batches to keep every worker busy, each of at most 8 runs (one
-    lane group of the solver: wider batches gain no more throughput on this machine), with equal
-    sizes, and for a lone group a number of batches that fills whole rounds of the workers.
+    By default a group gets its share of the workers (its share of the runs), each worker's share
+    of the group's runs is cut into the batch sizes that cost it least to run
+    (:func:`worker_batch_sizes`, by the solver's cost of a step per lane layout), and the batches
+    go out largest first, so that the small ones fill in at the end of the round.
     """
     groups: dict[Any, list[RunSpec]] = {}
     for s in specs:
@@ -234,13 +235,27 @@ def plan_batches(specs: list[RunSpec], n_jobs: int, batch: int | None) -> list[l
         if batch is not None:
             out += [members[i:i + batch] for i in range(0, n, batch)]
             continue
-        parts = max(math.ceil(n / 8), round(n_jobs * n / total))
-        if len(groups) == 1 and parts > n_jobs:
-            parts = n_jobs * math.ceil(parts / n_jobs)
-        parts = max(1, min(parts, n))
-        bounds = [round(i * n / parts) for i in range(parts + 1)]
-        out += [members[a:b] for a, b in itertools.pairwise(bounds) if b > a]
+        workers = max(1, min(n, round(n_jobs * n / total)))
+        sizes = sorted((b for w in range(workers) for b in worker_batch_sizes(n // workers + (w < n % workers))),
+                       reverse=True)
+        bounds = [0, *itertools.accumulate(sizes)]
+        out += [members[a:b] for a, b in itertools.pairwise(bounds)]
     return out
+
+
+@functools.lru_cache(maxsize=256)
+def worker_batch_sizes(m: int) -> tuple[int, ...]:
+    """Batch sizes, largest first, that one worker runs ``m`` runs in at the least cost
+    (:func:`pantocli.solve.lanes.batch_cost` summed; of equal costs, fewer batches): 22 runs as
+    16 + 6 (2.55 the cost of a step of 8 lanes) rather than 8 + 8 + 6 (3.0) or 11 + 11 (3.1)."""
+    # deferred: a plain table, but the solver's (no numba is loaded for it)
+    from pantocli.solve.lanes import LANES, batch_cost
+
+    best: list[tuple[float, int, tuple[int, ...]]] = [(0.0, 0, ())]
+    for k in range(1, m + 1):
+        best.append(min((best[k - b][0] + batch_cost(b), best[k - b][1] + 1, (b, *best[k - b][2]))
+                        for b in range(1, min(k, LANES) + 1)))
+    return tuple(sorted(best[m][2], reverse=True))
 
 
 def _spec_key(spec: RunSpec) -> Any:

@@ -73,7 +73,7 @@ def _assert_lane_equals_single(lane, single):
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_pantograph_lanes_equal_single_runs(tiny_path, case):
-    systems = _systems(tiny_path, case, PANTOGRAPH_VARIANTS)    # 9 lanes: two groups of 8
+    systems = _systems(tiny_path, case, PANTOGRAPH_VARIANTS)    # 9 lanes: one group of 16, 7 of them padding
     lanes = simulate_batch(systems)
     for sys_, lane in zip(systems, lanes, strict=True):
         _assert_lane_equals_single(lane, simulate_fast(sys_))
@@ -182,8 +182,8 @@ def test_lanes_at_different_speeds_equal_single_runs(tiny_path, case):
 
 
 def test_lanes_at_different_speeds_with_their_own_catenaries(tiny_path):
-    """Per-lane factors and per-lane positions together (9 lanes: two groups of 8)."""
-    speeds = [*MIXED_SPEEDS_KM_H, 260.0, 310.0, 360.0, 390.0]
+    """Per-lane factors and per-lane positions together (18 lanes: two groups of 16)."""
+    speeds = [*MIXED_SPEEDS_KM_H, 260.0, 310.0, 360.0, 390.0] * 2
     systems = _at_speeds(tiny_path, "loss_and_slack", speeds, CATENARY_VARIANTS)
     lanes = simulate_batch(systems)
     for sys_, lane in zip(systems, lanes, strict=True):
@@ -232,3 +232,30 @@ def test_eight_lanes_in_one_vector_give_each_lane_its_own_values():
     assert np.array_equal(out[8:], np.maximum(np.abs(a[:8]), np.abs(a[8:])))
     assert (hi, lo) == (80.0, 10.0)
     assert f"vectors of {min(8, simd._HALF)}" in str(typeof(LaneWidth(8)))
+
+
+def test_batch_plan_weighs_the_lane_layouts(tiny_path):
+    """plan_batches cuts a worker's share into the batch sizes that cost it least by the solver's
+    lane layouts (a group of 16 lanes costs 1.55 groups of 8): the paper's 43-run CCD on 2 workers
+    is 16 + 16 + 6 + 5 (2.55 group-steps a worker) where equal batches of at most 8 took three
+    rounds (3.0); every run is planned once, in order of speed."""
+    from pantocli.config.loader import load_config
+    from pantocli.solve.lanes import batch_cost, lane_layout
+    from pantocli.study.runner import RunSpec, plan_batches, worker_batch_sizes
+
+    assert [lane_layout(n) for n in (1, 2, 3, 5, 8, 9, 16, 17)] == \
+        [(1, 1), (1, 2), (1, 4), (1, 8), (1, 8), (1, 16), (1, 16), (2, 16)]
+    assert worker_batch_sizes(22) == (16, 6)
+    assert batch_cost(16) + batch_cost(6) < min(3 * batch_cost(8), 2 * batch_cost(11))
+    assert worker_batch_sizes(8) == (8,) and worker_batch_sizes(17) == (16, 1)
+    base = load_config(tiny_path).model_dump(mode="json")
+    speeds = [305.0 + 5 * (k % 7) for k in range(43)]
+    specs = [RunSpec(f"r{k}", base, {"pantograph.masses_kg[0]": 6.0 + 0.01 * k}, (v,))
+             for k, v in enumerate(speeds)]
+    batches = plan_batches(specs, 2, None)
+    assert [len(b) for b in batches] == [16, 16, 6, 5]
+    flat = [s for b in batches for s in b]
+    assert sorted(s.run_id for s in flat) == sorted(s.run_id for s in specs)
+    assert [s.speeds_km_h for s in flat] == sorted(s.speeds_km_h for s in specs)
+    assert [len(b) for b in plan_batches(specs, 2, 8)] == [8] * 5 + [3]
+    assert [len(b) for b in plan_batches(specs[:16], 2, None)] == [8, 8]
