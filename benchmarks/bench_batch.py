@@ -14,10 +14,11 @@ figure, so the peak is that batch's).
     python benchmarks/bench_batch.py
     python benchmarks/bench_batch.py --rounds 5
 
-``--rounds N``: the single run and the batches of 8 (pantograph, catenary, irregular-line and
-mixed-speed variants) timed once each, in turn, N times over; the medians, and the median of each
-round's ratio to that round's single run. On a machine whose speed drifts within minutes (this
-one: up to 1.6x) these ratios hold where the default run's (each case timed minutes apart) swing.
+``--rounds N``: the single run, the batches of 8 (pantograph, catenary, irregular-line and
+mixed-speed variants) and the batch of 16 pantograph variants timed once each, in turn, N times
+over; the medians, and the median of each round's ratio to that round's single run. On a machine
+whose speed drifts within minutes (this one: up to 2.5x) these ratios hold where the default
+run's (each case timed minutes apart) swing.
 
 Not a test: nothing here asserts on time.
 """
@@ -113,6 +114,7 @@ def in_turn(rounds: int) -> None:
     cases = {"single run": variants(cfg, "pantograph", 1)}
     for kind in ("pantograph", "catenary", "irregular-line", "mixed-speed"):
         cases[f"8 {kind} variants"] = variants(cfg, kind, 8)
+    cases["16 pantograph variants"] = variants(cfg, "pantograph", 16)     # one group of 16 lanes
     for systems in cases.values():
         simulate_batch(systems)     # compile or load the numba cache
     us: dict[str, list[float]] = {k: [] for k in cases}
