@@ -7,6 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from pantocli.errors import ConfigError
+from pantocli.io.figures import figures_in_parallel
 from pantocli.plot.folder import receptance_plots, simulation_plots
 from pantocli.steps.entry import StepType
 from pantocli.steps.registry import all_types
@@ -32,8 +33,13 @@ def study_step_plots(folder: Path) -> list[Path]:
 
 
 def plot_folder(folder: Path | str) -> list[Path]:
-    """Redraw every plot of a result folder; a study folder is walked step by step."""
-    folder = Path(folder)
+    """Redraw every plot of a result folder; a study folder is walked step by step. The figures
+    are written by forked children while the next ones are drawn (:func:`figures_in_parallel`)."""
+    with figures_in_parallel():
+        return _plot_folder(Path(folder))
+
+
+def _plot_folder(folder: Path) -> list[Path]:
     if not folder.is_dir():
         raise ConfigError(f"{folder}: no such folder")
     out: list[Path] = []
@@ -48,16 +54,18 @@ def plot_folder(folder: Path | str) -> list[Path]:
         if not subs:
             raise ConfigError(f"{folder}: no result files here (looked for {', '.join(markers)})")
         for d in subs:
-            out += plot_folder(d)
+            out += _plot_folder(d)
     return out
 
 
 def plot_study(folder: Path | str) -> list[Path]:
-    """After a study: the plots of every step folder that has something to plot (none is no error)."""
+    """After a study: the plots of every step folder that has something to plot (none is no error),
+    written by forked children while the next ones are drawn (:func:`figures_in_parallel`)."""
     folder = Path(folder)
     out: list[Path] = []
     markers = _markers()
-    for d in sorted(p for p in folder.iterdir() if p.is_dir()):
-        if any((d / m).is_file() for m in markers):
-            out += plot_folder(d)
+    with figures_in_parallel():
+        for d in sorted(p for p in folder.iterdir() if p.is_dir()):
+            if any((d / m).is_file() for m in markers):
+                out += _plot_folder(d)
     return out

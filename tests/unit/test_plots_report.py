@@ -81,6 +81,57 @@ def test_plot_command_redraws_and_names_missing_file(study_out, tmp_path):
     assert res.exit_code == 2
 
 
+def _svg_text(path: Path) -> str:
+    """An SVG without what differs from one drawing to the next: its date, matplotlib's ids."""
+    return re.sub(r"<dc:date>.*?</dc:date>", "", re.sub(r"\b[pm][0-9a-f]{10}\b", "ID", path.read_text()))
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
+def test_figures_written_by_forked_children_equal_those_written_here(study_out, tmp_path, monkeypatch):
+    """plot_study hands each figure to a forked child (pantocli.io.figures.figures_in_parallel):
+    every figure is on disk when it returns, each PNG equal to the byte, each SVG but for its
+    date and ids, to the one drawn and written in this process."""
+    import pantocli.io.figures as figs
+    from pantocli.steps.folders import plot_study
+
+    serial, forked = tmp_path / "serial", tmp_path / "forked"
+    for d in (serial, forked):
+        shutil.copytree(study_out, d)
+        for f in [*d.rglob("*.png"), *d.rglob("*.svg")]:
+            if f.parent != d / "report_files":
+                f.unlink()
+    monkeypatch.setattr(figs, "_parallel_children", lambda: 0)
+    files_serial = plot_study(serial)
+    monkeypatch.setattr(figs, "_parallel_children", lambda: 2)
+    forks = []
+    real_fork = os.fork
+    monkeypatch.setattr(os, "fork", lambda: forks.append(1) or real_fork())
+    files_forked = plot_study(forked)
+    assert len(forks) == len(files_forked) // 2 > 4          # every figure a child's (PNG and SVG)
+    assert [f.relative_to(forked) for f in files_forked] == [f.relative_to(serial) for f in files_serial]
+    for a, b in zip(files_serial, files_forked, strict=True):
+        assert b.is_file(), b
+        if a.suffix == ".png":
+            assert a.read_bytes() == b.read_bytes(), b
+        else:
+            assert _svg_text(a) == _svg_text(b), b
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
+def test_a_figure_a_child_cannot_write_is_an_error_naming_it(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from pantocli.io.figures import figures_in_parallel, save_figure
+
+    (tmp_path / "not-a-folder").write_text("a file")
+    fine = tmp_path / "fine"
+    with pytest.raises(OSError, match="not-a-folder/fig: the figure was not written"):
+        with figures_in_parallel(2):
+            save_figure(plt.figure(), fine)
+            save_figure(plt.figure(), tmp_path / "not-a-folder" / "fig")
+    assert fine.with_suffix(".png").is_file() and fine.with_suffix(".svg").is_file()
+
+
 def test_receptance_command(tmp_path):
     res = CliRunner().invoke(main, ["receptance", str(CONFIGS / "s50-1-305.yaml"), "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
