@@ -6,12 +6,16 @@ the child has the drawn figure in its memory, so it neither imports matplotlib n
 file again, and the rendering to PNG and SVG (three quarters of the plots' time) runs on the cores
 that the study's workers leave idle once their runs are done. Where ``fork`` is not to be had
 (Windows, macOS: ``os.fork`` and Cocoa do not mix), or on one core, the figures are written here,
-one after another, with the same bytes.
+one after another, with the same bytes. Measured (the plots at the end of ``panto study paper``,
+in turn with them written here, six pairs): 3.5 - 5.3 s against 5.5 - 6.7 s (0.55 - 0.86x); each
+fork takes 4 - 8 ms, and the drawing left in this process (the figures' layout) and the waits for
+the two slowest figures (the contour maps) are the rest.
 """
 
 from __future__ import annotations
 
 import contextlib
+import gc
 import io
 import os
 import sys
@@ -68,6 +72,7 @@ def _fork_write(fig, paths: list[Path]) -> None:
         pid = os.fork()
     if pid == 0:                        # the child: write, report a failure through the pipe, exit at once
         code = 0
+        gc.disable()    # a collection would walk (and copy, page by page) every object of the parent
         try:
             os.close(r)
             _write(fig, paths)
