@@ -18,7 +18,9 @@ import contextlib
 import gc
 import io
 import os
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
@@ -51,8 +53,8 @@ def save_figure(fig, stem: Path, formats: tuple[str, ...] = FORMATS) -> list[Pat
 
     paths = [Path(f"{stem}.{fmt}") for fmt in formats]
     try:
-        if _children is None:
-            _write(fig, paths)
+        if _children is None or threading.current_thread() is not threading.main_thread():
+            _write(fig, paths)      # (signal handlers, which a child resets, are the main thread's)
         else:
             _fork_write(fig, paths)
     finally:
@@ -67,21 +69,31 @@ def _fork_write(fig, paths: list[Path]) -> None:
     r, w = os.pipe()
     sys.stdout.flush()
     sys.stderr.flush()
-    with warnings.catch_warnings():     # Python 3.12+ warns of fork() beside threads: the child runs no lock
-        warnings.simplefilter("ignore", DeprecationWarning)
-        pid = os.fork()
-    if pid == 0:                        # the child: write, report a failure through the pipe, exit at once
-        code = 0
-        gc.disable()    # a collection would walk (and copy, page by page) every object of the parent
-        try:
-            os.close(r)
-            _write(fig, paths)
-        except BaseException as exc:    # everything goes back to the parent
+    # the signals that end a study are held across the fork: the child must never run this
+    # process's handlers (the command line's Ctrl-C and SIGTERM stop the workers), only die of them
+    stops = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
+    try:
+        with warnings.catch_warnings():     # Python 3.12+ warns of fork() beside threads: the child takes no lock
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
+        if pid == 0:                        # the child: write, report a failure through the pipe, exit at once
             code = 1
-            with contextlib.suppress(BaseException):
-                os.write(w, f"{type(exc).__name__}: {exc}".encode(errors="replace")[:4000])
-        finally:
-            os._exit(code)
+            try:
+                for sig in stops:
+                    signal.signal(sig, signal.SIG_DFL)
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
+                gc.disable()    # a collection would walk (and copy, page by page) every object of the parent
+                os.close(r)
+                _write(fig, paths)
+                code = 0
+            except BaseException as exc:    # everything goes back to the parent
+                with contextlib.suppress(BaseException):
+                    os.write(w, f"{type(exc).__name__}: {exc}".encode(errors="replace")[:4000])
+            finally:
+                os._exit(code)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
     os.close(w)
     _children.append((pid, r, paths))
 

@@ -132,6 +132,30 @@ def test_a_figure_a_child_cannot_write_is_an_error_naming_it(tmp_path):
     assert fine.with_suffix(".png").is_file() and fine.with_suffix(".svg").is_file()
 
 
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
+def test_a_child_dies_of_a_stop_signal_without_running_this_process_handler(tmp_path):
+    """A forked figure writer takes SIGTERM's default action (the command line's handler, which
+    stops the study's workers, is this process's alone), and its death is an error naming the
+    figure."""
+    import signal
+
+    import matplotlib.pyplot as plt
+
+    from pantocli.io.figures import figures_in_parallel, save_figure
+
+    marker = tmp_path / "handler-ran"
+    old = signal.signal(signal.SIGTERM, lambda signum, frame: marker.write_text(str(os.getpid())))
+    try:
+        fig = plt.figure()
+        fig.savefig = lambda *a, **k: os.kill(os.getpid(), signal.SIGTERM)
+        with pytest.raises(OSError, match=r"fig: the figure was not written .*exited with -15"):
+            with figures_in_parallel(1):
+                save_figure(fig, tmp_path / "fig")
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    assert not marker.exists()
+
+
 def test_receptance_command(tmp_path):
     res = CliRunner().invoke(main, ["receptance", str(CONFIGS / "s50-1-305.yaml"), "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
