@@ -165,7 +165,8 @@ def _strip(df: pd.DataFrame) -> pd.DataFrame:
 @pytest.mark.slow
 def test_killed_study_resumes_without_rerunning(tiny_study, tmp_path):
     """Kill a study part-way (SIGKILL), resume it: finished runs are not rerun (their rows, wall time
-    included, are unchanged) and the table equals an uninterrupted run's."""
+    included, are unchanged) and the table equals an uninterrupted run's. Batches of 3 (the rows of
+    a batch are recorded as it ends; by default the 9 runs on one job would be one batch of 9)."""
     data = yaml.safe_load(tiny_study.read_text())
     data["steps"] = [{"type": "ccd", "name": "ccd", "factors": ["M1", "K1"]}]
     p = tmp_path / "resume.yaml"
@@ -173,7 +174,7 @@ def test_killed_study_resumes_without_rerunning(tiny_study, tmp_path):
     out = tmp_path / "killed"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen([sys.executable, "-m", "pantocli.cli", "study", str(p), "--out", str(out), "--jobs", "1",
-                             "--quiet"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             "--batch", "3", "--quiet"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     runs_csv = out / "ccd" / "runs.csv"
     deadline = time.time() + 120
     n_before = 0
@@ -192,14 +193,15 @@ def test_killed_study_resumes_without_rerunning(tiny_study, tmp_path):
     proc.wait()
     before = pd.read_csv(runs_csv)
     assert 3 <= len(before) < 9, "the kill must land part-way"
-    res = CliRunner().invoke(main, ["study", str(p), "--out", str(out), "--jobs", "1", "--resume"])
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(out), "--jobs", "1", "--batch", "3", "--resume"])
     assert res.exit_code == 0, res.output
     assert f"{len(before)} of 9 runs already recorded" in res.output
     after = pd.read_csv(runs_csv)
     assert len(after) == 9
     kept = after.set_index("run_id").loc[before["run_id"]]
     assert (kept["wall_time_s"].to_numpy() == before["wall_time_s"].to_numpy()).all()   # not rerun
-    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "clean"), "--jobs", "1", "--quiet"])
+    res = CliRunner().invoke(main, ["study", str(p), "--out", str(tmp_path / "clean"), "--jobs", "1", "--batch", "3",
+                                    "--quiet"])
     clean = pd.read_csv(tmp_path / "clean" / "ccd" / "runs.csv")
     pd.testing.assert_frame_equal(_strip(after), _strip(clean))
 
