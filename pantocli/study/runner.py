@@ -219,8 +219,8 @@ def plan_batches(specs: list[RunSpec], n_jobs: int, batch: int | None) -> list[l
     speeds may differ) are grouped, in order of their speeds within a group (a batch runs until
     its slowest lane is done, so close speeds go together). With ``batch`` given, each group is
     cut into batches of that many runs.
-    By default a group gets its share of the workers (its share of the runs), each worker's share
-    of the group's runs is cut into the batch sizes that cost it least to run
+    By default a group gets its share of the ``n_jobs`` workers (its share of the runs), each
+    worker's share of the group's runs is cut into the batch sizes that cost it least to run
     (:func:`worker_batch_sizes`, by the solver's cost of a step per lane layout), and the batches
     go out largest first, so that the small ones fill in at the end of the round.
     """
@@ -330,6 +330,13 @@ class Runner:
     def n_jobs(self) -> int:
         return self.jobs or os.cpu_count() or 1
 
+    def plan(self, specs: list[RunSpec]) -> list[list[RunSpec]]:
+        """The batches of ``specs`` (:func:`plan_batches`) for this runner's workers: ``n_jobs``
+        local ones; on a Dask cluster, whose size is not known here, shares of at most 8 runs
+        (as many batches as a cluster of that many workers keeps busy; ``--jobs N`` asks for N)."""
+        shares = max(self.n_jobs, math.ceil(len(specs) / 8)) if self.backend == "dask" else self.n_jobs
+        return plan_batches(specs, shares, self.batch)
+
     def _local_batches(self, batches: list[list[RunSpec]]) -> Iterable[list[dict[str, Any]]]:
         """Batches on local worker processes (loky); each worker exits when the study is gone."""
 
@@ -412,7 +419,7 @@ class Runner:
         say = self.log if (self.log and not self.quiet and not tty) else None
         t0 = time.perf_counter()
         every = max(1, len(specs) // 10)
-        batches = plan_batches(specs, self.n_jobs, self.batch)
+        batches = self.plan(specs)
         if say:
             where = f"the Dask cluster at {self.scheduler}" if self.backend == "dask" else f"{self.n_jobs} worker(s)"
             say(f"{label}: {len(specs)} run(s) in {len(batches)} batch(es) on {where}")

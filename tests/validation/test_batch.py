@@ -241,7 +241,7 @@ def test_batch_plan_weighs_the_lane_layouts(tiny_path):
     rounds (3.0); every run is planned once, in order of speed."""
     from pantocli.config.loader import load_config
     from pantocli.solve.lanes import batch_cost, lane_layout
-    from pantocli.study.runner import RunSpec, plan_batches, worker_batch_sizes
+    from pantocli.study.runner import Runner, RunSpec, plan_batches, worker_batch_sizes
 
     assert [lane_layout(n) for n in (1, 2, 3, 5, 8, 9, 16, 17)] == \
         [(1, 1), (1, 2), (1, 4), (1, 8), (1, 8), (1, 16), (1, 16), (2, 16)]
@@ -259,3 +259,6 @@ def test_batch_plan_weighs_the_lane_layouts(tiny_path):
     assert [s.speeds_km_h for s in flat] == sorted(s.speeds_km_h for s in specs)
     assert [len(b) for b in plan_batches(specs, 2, 8)] == [8] * 5 + [3]
     assert [len(b) for b in plan_batches(specs[:16], 2, None)] == [8, 8]
+    # a Dask cluster (its size unknown to the plan): batches of at most 8, as many as before
+    assert max(len(b) for b in Runner(jobs=2, backend="dask").plan(specs)) <= 8
+    assert [len(b) for b in Runner(jobs=2).plan(specs)] == [16, 16, 6, 5]
