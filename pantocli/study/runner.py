@@ -251,11 +251,15 @@ def worker_batch_sizes(m: int) -> tuple[int, ...]:
     # deferred: a plain table, but the solver's (no numba is loaded for it)
     from pantocli.solve.lanes import LANES, batch_cost
 
-    best: list[tuple[float, int, tuple[int, ...]]] = [(0.0, 0, ())]
+    cost = [0.0] + [batch_cost(b) for b in range(1, LANES + 1)]
+    best: list[tuple[float, int, int]] = [(0.0, 0, 0)]     # (cost, batches, last batch's size) of k runs
     for k in range(1, m + 1):
-        best.append(min((best[k - b][0] + batch_cost(b), best[k - b][1] + 1, (b, *best[k - b][2]))
-                        for b in range(1, min(k, LANES) + 1)))
-    return tuple(sorted(best[m][2], reverse=True))
+        best.append(min((best[k - b][0] + cost[b], best[k - b][1] + 1, -b) for b in range(1, min(k, LANES) + 1)))
+    sizes = []
+    while m:
+        sizes.append(-best[m][2])
+        m -= sizes[-1]
+    return tuple(sorted(sizes, reverse=True))
 
 
 def _spec_key(spec: RunSpec) -> Any:
