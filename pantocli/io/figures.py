@@ -7,7 +7,7 @@ file again, and the rendering to PNG and SVG (three quarters of the plots' time)
 that the study's workers leave idle once their runs are done. Where ``fork`` is not to be had
 (Windows, macOS: ``os.fork`` and Cocoa do not mix), or on one core, the figures are written here,
 one after another, with the same bytes. Measured (the plots at the end of ``panto study paper``,
-in turn with them written here, six pairs): 3.5 - 5.3 s against 5.5 - 6.7 s (0.55 - 0.86x); each
+in turn with them written here, six pairs): 3.5 - 5.3 s against 5.5 - 6.7 s (0.55 - 0.79x); each
 fork takes 4 - 8 ms, and the drawing left in this process (the figures' layout) and the waits for
 the two slowest figures (the contour maps) are the rest.
 """
