@@ -46,6 +46,7 @@ from pantocli.errors import ConfigError, PantoError
 from pantocli.post.compare import band_powers, welch_psd
 from pantocli.post.statistics import checks, statistics, window_m
 from pantocli.simulation import ModelCache, batch_key, simulate_points
+from pantocli.solve.lanes import LANES, batch_cost
 from pantocli.study.columns import at_speed, band_column, stat_column
 from pantocli.version import __version__
 
@@ -248,9 +249,6 @@ def worker_batch_sizes(m: int) -> tuple[int, ...]:
     """Batch sizes, largest first, that one worker runs ``m`` runs in at the least cost
     (:func:`pantocli.solve.lanes.batch_cost` summed; of equal costs, fewer batches): 22 runs as
     16 + 6 (2.55 the cost of a step of 8 lanes) rather than 8 + 8 + 6 (3.0) or 11 + 11 (3.1)."""
-    # deferred: a plain table, but the solver's (no numba is loaded for it)
-    from pantocli.solve.lanes import LANES, batch_cost
-
     cost = [0.0] + [batch_cost(b) for b in range(1, LANES + 1)]
     best: list[tuple[float, int, int]] = [(0.0, 0, 0)]     # (cost, batches, last batch's size) of k runs
     for k in range(1, m + 1):
