@@ -344,7 +344,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
         DZ = f0.DZ
     else:
         fl = [factors[k] for k in keys]
-        U = _lanes([f.U for f in fl], G, L)
+        U = _lanes([f.U[:, 1:] for f in fl], G, L)     # (G, n + 5, 5, L): no unit diagonal (kernels.at_u)
         dinv = _lanes([f.dinv for f in fl], G, L)
         zw, dlo, dhi = _common_window(fl)
         Zd = np.ascontiguousarray(np.moveaxis(_lanes(list(zw), G, L), 0, 1))   # (nd, G, W, L)

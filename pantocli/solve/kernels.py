@@ -113,7 +113,7 @@ from pantocli.solve.simd import absmax, absmin, bload, cycles, iat, load, maxabs
 _FM = {"contract"}      # fused multiply-add only; no reassociation
 
 # grouped arrays the stages take (numba compiles one version per combination of shapes):
-# catenary: U (n+5, 6) / (G, n+5, 6, L) unit factor by rows; dinv (n,) / (G, n, L); cols (n, K)
+# catenary: U (n+5, 6) / (G, n+5, 5, L) unit factor by rows (per lane without column 0: :func:`at_u`); dinv (n,) / (G, n, L); cols (n, K)
 #   ELL pattern of M and C; Mv, Cv (n, K) / (G, n, K, L);
 #   Zd (nd, W) / (nd, G, W, L) dropper columns A^-1 d_j on their supports, rows [dlo, dhi) only
 #   (row i of column j at Zd[j, i - dlo[j]]); DZ (nd, nd) / (nd, nd, B); e0 (nd, B);
@@ -177,6 +177,25 @@ def _at(w, a, g, i, k):
     return None
 
 
+def at_u(w, U, g, i, k):
+    """Lanes of the unit factor at (row i, column k >= 1), ``L[i, i - k]``: a broadcast of
+    ``U[i, k]`` when shared, (n + 5, 6); the L values ``U[g, i, k - 1, :]`` when per lane,
+    (G, n + 5, 5, L): a per-lane factor leaves out column 0 (the unit diagonal, never read), a
+    sixth of what the sweeps stream lane by lane. Either layout is read by its own width."""
+    raise NotImplementedError  # compiled only
+
+
+@overload(at_u)
+def _at_u(w, U, g, i, k):
+    if U.ndim == 2:
+        return lambda w, U, g, i, k: bload(w, U, i * U.shape[1] + k + U.shape[1] - (BAND + 1))
+    if U.ndim == 4:
+        def impl(w, U, g, i, k):
+            return load(w, U, ((g * U.shape[1] + i) * U.shape[2] + k + U.shape[2] - (BAND + 1)) * U.shape[3])
+        return impl
+    return None
+
+
 def at1(w, a, g, i):
     """Lanes of a per-row array: ``a[i]`` broadcast (1-D, shared) or ``a[g, i, :]`` (3-D)."""
     raise NotImplementedError
@@ -215,24 +234,24 @@ def forward(w, U, y, g, start):
     c1 = zeros(w)
     i = start
     while i + 5 <= n:
-        c5 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c5 - at(w, U, g, i, 4) * c4 \
-            - at(w, U, g, i, 3) * c3 - at(w, U, g, i, 2) * c2 - at(w, U, g, i, 1) * c1
+        c5 = load(w, y, o + i * L) - at_u(w, U, g, i, 5) * c5 - at_u(w, U, g, i, 4) * c4 \
+            - at_u(w, U, g, i, 3) * c3 - at_u(w, U, g, i, 2) * c2 - at_u(w, U, g, i, 1) * c1
         store(y, o + i * L, c5)
         i += 1
-        c4 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c4 - at(w, U, g, i, 4) * c3 \
-            - at(w, U, g, i, 3) * c2 - at(w, U, g, i, 2) * c1 - at(w, U, g, i, 1) * c5
+        c4 = load(w, y, o + i * L) - at_u(w, U, g, i, 5) * c4 - at_u(w, U, g, i, 4) * c3 \
+            - at_u(w, U, g, i, 3) * c2 - at_u(w, U, g, i, 2) * c1 - at_u(w, U, g, i, 1) * c5
         store(y, o + i * L, c4)
         i += 1
-        c3 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c3 - at(w, U, g, i, 4) * c2 \
-            - at(w, U, g, i, 3) * c1 - at(w, U, g, i, 2) * c5 - at(w, U, g, i, 1) * c4
+        c3 = load(w, y, o + i * L) - at_u(w, U, g, i, 5) * c3 - at_u(w, U, g, i, 4) * c2 \
+            - at_u(w, U, g, i, 3) * c1 - at_u(w, U, g, i, 2) * c5 - at_u(w, U, g, i, 1) * c4
         store(y, o + i * L, c3)
         i += 1
-        c2 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c2 - at(w, U, g, i, 4) * c1 \
-            - at(w, U, g, i, 3) * c5 - at(w, U, g, i, 2) * c4 - at(w, U, g, i, 1) * c3
+        c2 = load(w, y, o + i * L) - at_u(w, U, g, i, 5) * c2 - at_u(w, U, g, i, 4) * c1 \
+            - at_u(w, U, g, i, 3) * c5 - at_u(w, U, g, i, 2) * c4 - at_u(w, U, g, i, 1) * c3
         store(y, o + i * L, c2)
         i += 1
-        c1 = load(w, y, o + i * L) - at(w, U, g, i, 5) * c1 - at(w, U, g, i, 4) * c5 \
-            - at(w, U, g, i, 3) * c4 - at(w, U, g, i, 2) * c3 - at(w, U, g, i, 1) * c2
+        c1 = load(w, y, o + i * L) - at_u(w, U, g, i, 5) * c1 - at_u(w, U, g, i, 4) * c5 \
+            - at_u(w, U, g, i, 3) * c4 - at_u(w, U, g, i, 2) * c3 - at_u(w, U, g, i, 1) * c2
         store(y, o + i * L, c1)
         i += 1
     # the last rows (fewer than five) in the plain rotating form
@@ -242,8 +261,8 @@ def forward(w, U, y, g, start):
     a4 = y_row(w, y, o, i - 4, L, start)
     a5 = y_row(w, y, o, i - 5, L, start)
     while i < n:
-        t = load(w, y, o + i * L) - at(w, U, g, i, 5) * a5 - at(w, U, g, i, 4) * a4 \
-            - at(w, U, g, i, 3) * a3 - at(w, U, g, i, 2) * a2 - at(w, U, g, i, 1) * a1
+        t = load(w, y, o + i * L) - at_u(w, U, g, i, 5) * a5 - at_u(w, U, g, i, 4) * a4 \
+            - at_u(w, U, g, i, 3) * a3 - at_u(w, U, g, i, 2) * a2 - at_u(w, U, g, i, 1) * a1
         store(y, o + i * L, t)
         a5, a4, a3, a2, a1 = a4, a3, a2, a1, t
         i += 1
@@ -275,29 +294,29 @@ def backward(w, U, dinv, y, g, lo, hi):
     c1 = zeros(w)
     i = hi - 1
     while i >= lo + 4:
-        c5 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c5 \
-            - at(w, U, g, i + 4, 4) * c4 - at(w, U, g, i + 3, 3) * c3 - at(w, U, g, i + 2, 2) * c2 \
-            - at(w, U, g, i + 1, 1) * c1
+        c5 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c5 \
+            - at_u(w, U, g, i + 4, 4) * c4 - at_u(w, U, g, i + 3, 3) * c3 - at_u(w, U, g, i + 2, 2) * c2 \
+            - at_u(w, U, g, i + 1, 1) * c1
         store(y, o + i * L, c5)
         i -= 1
-        c4 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c4 \
-            - at(w, U, g, i + 4, 4) * c3 - at(w, U, g, i + 3, 3) * c2 - at(w, U, g, i + 2, 2) * c1 \
-            - at(w, U, g, i + 1, 1) * c5
+        c4 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c4 \
+            - at_u(w, U, g, i + 4, 4) * c3 - at_u(w, U, g, i + 3, 3) * c2 - at_u(w, U, g, i + 2, 2) * c1 \
+            - at_u(w, U, g, i + 1, 1) * c5
         store(y, o + i * L, c4)
         i -= 1
-        c3 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c3 \
-            - at(w, U, g, i + 4, 4) * c2 - at(w, U, g, i + 3, 3) * c1 - at(w, U, g, i + 2, 2) * c5 \
-            - at(w, U, g, i + 1, 1) * c4
+        c3 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c3 \
+            - at_u(w, U, g, i + 4, 4) * c2 - at_u(w, U, g, i + 3, 3) * c1 - at_u(w, U, g, i + 2, 2) * c5 \
+            - at_u(w, U, g, i + 1, 1) * c4
         store(y, o + i * L, c3)
         i -= 1
-        c2 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c2 \
-            - at(w, U, g, i + 4, 4) * c1 - at(w, U, g, i + 3, 3) * c5 - at(w, U, g, i + 2, 2) * c4 \
-            - at(w, U, g, i + 1, 1) * c3
+        c2 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c2 \
+            - at_u(w, U, g, i + 4, 4) * c1 - at_u(w, U, g, i + 3, 3) * c5 - at_u(w, U, g, i + 2, 2) * c4 \
+            - at_u(w, U, g, i + 1, 1) * c3
         store(y, o + i * L, c2)
         i -= 1
-        c1 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c1 \
-            - at(w, U, g, i + 4, 4) * c5 - at(w, U, g, i + 3, 3) * c4 - at(w, U, g, i + 2, 2) * c3 \
-            - at(w, U, g, i + 1, 1) * c2
+        c1 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c1 \
+            - at_u(w, U, g, i + 4, 4) * c5 - at_u(w, U, g, i + 3, 3) * c4 - at_u(w, U, g, i + 2, 2) * c3 \
+            - at_u(w, U, g, i + 1, 1) * c2
         store(y, o + i * L, c1)
         i -= 1
     a1 = y_row_back(w, y, o, i + 1, L, hi)
@@ -306,9 +325,9 @@ def backward(w, U, dinv, y, g, lo, hi):
     a4 = y_row_back(w, y, o, i + 4, L, hi)
     a5 = y_row_back(w, y, o, i + 5, L, hi)
     while i >= lo:
-        t = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * a5 \
-            - at(w, U, g, i + 4, 4) * a4 - at(w, U, g, i + 3, 3) * a3 - at(w, U, g, i + 2, 2) * a2 \
-            - at(w, U, g, i + 1, 1) * a1
+        t = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * a5 \
+            - at_u(w, U, g, i + 4, 4) * a4 - at_u(w, U, g, i + 3, 3) * a3 - at_u(w, U, g, i + 2, 2) * a2 \
+            - at_u(w, U, g, i + 1, 1) * a1
         store(y, o + i * L, t)
         a5, a4, a3, a2, a1 = a4, a3, a2, a1, t
         i -= 1
@@ -513,9 +532,9 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
                 store(st.res, orr, res)
                 b = b - alpha * res
             # the rows two to five back are known early; only the nearest is on the chain
-            far = at(w, U, g, r, 5) * f5 + at(w, U, g, r, 4) * f4 + at(w, U, g, r, 3) * f3 \
-                + at(w, U, g, r, 2) * f2
-            t = (b - far) - at(w, U, g, r, 1) * f1
+            far = at_u(w, U, g, r, 5) * f5 + at_u(w, U, g, r, 4) * f4 + at_u(w, U, g, r, 3) * f3 \
+                + at_u(w, U, g, r, 2) * f2
+            t = (b - far) - at_u(w, U, g, r, 1) * f1
             if r < hi:
                 pk = maxabs(pk, t)      # off the chain of rows
             else:
@@ -720,9 +739,9 @@ def solve_local(w, U, dinv, y, g, ln, start, end):
     quiet = 0
     i = start
     while i < n and quiet < 5:
-        t = load(w, y, o + i * L) - at(w, U, g, i, 5) * c5 - at(w, U, g, i, 4) * c4 \
-            - at(w, U, g, i, 3) * c3 - at(w, U, g, i, 2) * c2
-        t = t - at(w, U, g, i, 1) * c1
+        t = load(w, y, o + i * L) - at_u(w, U, g, i, 5) * c5 - at_u(w, U, g, i, 4) * c4 \
+            - at_u(w, U, g, i, 3) * c3 - at_u(w, U, g, i, 2) * c2
+        t = t - at_u(w, U, g, i, 1) * c1
         store(y, o + i * L, t)
         m = absmax(t)
         peak = max(peak, m)
@@ -739,9 +758,9 @@ def solve_local(w, U, dinv, y, g, ln, start, end):
     quiet = 0
     i = hi - 1
     while i >= 0 and quiet < 5:
-        t = at1(w, dinv, g, i) * load(w, y, o + i * L) - at(w, U, g, i + 5, 5) * c5 \
-            - at(w, U, g, i + 4, 4) * c4 - at(w, U, g, i + 3, 3) * c3 - at(w, U, g, i + 2, 2) * c2
-        t = t - at(w, U, g, i + 1, 1) * c1
+        t = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c5 \
+            - at_u(w, U, g, i + 4, 4) * c4 - at_u(w, U, g, i + 3, 3) * c3 - at_u(w, U, g, i + 2, 2) * c2
+        t = t - at_u(w, U, g, i + 1, 1) * c1
         store(y, o + i * L, t)
         m = absmax(t)
         peak = max(peak, m)
@@ -1051,8 +1070,10 @@ PATCH_MAX = 4096        # rows refactorised at most
 def _patch_one(Ab, U, dinv, Uf, dinvf, lo):
     """Rows ``lo, lo + 1, ...`` of the LDL^T factor of ``A[lo:, lo:]`` (2-D views of one lane)
     written into U and dinv, until five rows in a row equal the whole line's (``Uf``, ``dinvf``)
-    to :data:`PATCH_TOL`; returns the number of rows written."""
+    to :data:`PATCH_TOL`; returns the number of rows written. U and Uf hold column k at
+    ``k + cu``: cu = 0 for the shared layout (6 columns), -1 for a lane's (5, :func:`at_u`)."""
     n = dinv.shape[0]
+    cu = U.shape[1] - (BAND + 1)
     i = lo
     same = 0
     while i < n and i - lo < PATCH_MAX and same < 5:
@@ -1060,24 +1081,24 @@ def _patch_one(Ab, U, dinv, Uf, dinvf, lo):
         for k in range(BAND, 0, -1):
             j = i - k
             if j < lo:
-                U[i, k] = 0.0
+                U[i, k + cu] = 0.0
                 continue
             v = Ab[i, k]
             for m in range(k + 1, BAND + 1):
                 if i - m < lo:
                     break
-                v -= U[i, m] * U[j, m - k] / dinv[i - m]
-            U[i, k] = v * dinv[j]
-            scale = max(scale, abs(Uf[i, k]))
+                v -= U[i, m + cu] * U[j, m - k + cu] / dinv[i - m]
+            U[i, k + cu] = v * dinv[j]
+            scale = max(scale, abs(Uf[i, k + cu]))
         d = Ab[i, 0]
         for m in range(1, BAND + 1):
             if i - m < lo:
                 break
-            d -= U[i, m] * U[i, m] / dinv[i - m]
+            d -= U[i, m + cu] * U[i, m + cu] / dinv[i - m]
         dinv[i] = 1.0 / d
         ok = abs(d * dinvf[i] - 1.0) <= PATCH_TOL
         for k in range(1, BAND + 1):
-            ok = ok and abs(U[i, k] - Uf[i, k]) <= PATCH_TOL * scale
+            ok = ok and abs(U[i, k + cu] - Uf[i, k + cu]) <= PATCH_TOL * scale
         same = same + 1 if ok else 0
         i += 1
     return i - lo
