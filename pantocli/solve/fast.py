@@ -186,6 +186,13 @@ def _lanes(arrays: list[NDArray[np.float64]], G: int, L: int) -> NDArray[np.floa
     return np.ascontiguousarray(np.moveaxis(st, -2, 0))  # (G, *S, L)
 
 
+def _sorted_rows(rows: NDArray[np.int64]) -> bool:
+    """Whether the droppers' first rows are sorted (every line built here numbers them along
+    the line, section after section): each step then finds the droppers in its rows by
+    bisection (:func:`pantocli.solve.kernels.active_sets`), otherwise it looks at all of them."""
+    return bool(np.all(np.diff(rows) >= 0))
+
+
 def _same(lanes: list[System], name: str) -> bool:
     """Whether every lane's catenary has the same matrix or vector ``name`` (M, C or f)."""
     a0 = getattr(lanes[0].cat, name)
@@ -426,7 +433,8 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
                   gidx=np.zeros((nct, 4, B), dtype=np.int64), gval=np.zeros((nct, 4, B)), slack=slack,
                   contact=contact, cs=np.zeros((nd, B)), csl=np.zeros((nd, B)), sl=np.zeros(nd, dtype=np.int64),
                   cpc=np.zeros((nct, B)), hpc=np.zeros((n_pan, B)),
-                  zlb=np.zeros((nct, B), dtype=np.int64), zhb=np.zeros((nct, B), dtype=np.int64))
+                  zlb=np.zeros((nct, B), dtype=np.int64), zhb=np.zeros((nct, B), dtype=np.int64),
+                  dwin=np.array([int(_sorted_rows(cat.dlo)), 0, nd], dtype=np.int64))
     fail = -np.ones(B, dtype=np.int64)
     fail[list(start_errors)] = 0
     rec = kn.Records(force=force, pen=pen, head=head, sup=sup_h, iters=np.zeros(B, dtype=np.int64), fail=fail,

@@ -113,7 +113,8 @@ from pantocli.solve.simd import absmax, absmin, bload, cycles, iat, load, maxabs
 _FM = {"contract"}      # fused multiply-add only; no reassociation
 
 # grouped arrays the stages take (numba compiles one version per combination of shapes):
-# catenary: U (n+5, 6) / (G, n+5, 5, L) unit factor by rows (per lane without column 0: :func:`at_u`); dinv (n,) / (G, n, L); cols (n, K)
+# catenary: U (n+5, 6) / (G, n+5, 5, L) unit factor by rows (per lane without column 0: :func:`at_u`);
+#   dinv (n,) / (G, n, L); cols (n, K)
 #   ELL pattern of M and C; Mv, Cv (n, K) / (G, n, K, L);
 #   Zd (nd, W) / (nd, G, W, L) dropper columns A^-1 d_j on their supports, rows [dlo, dhi) only
 #   (row i of column j at Zd[j, i - dlo[j]]); DZ (nd, nd) / (nd, nd, B); e0 (nd, B);
@@ -142,7 +143,9 @@ State = namedtuple("State", "y p q s acc res pp pq ps pacc pres u0p")
 # hpc (n_pan, B) their sum over each head's contacts; zlb, zhb (n_c, B) each lane's rows of a
 # per-lane column on a shared factor (lanes at their own positions: their corrections are applied
 # lane by lane over those rows, :func:`apply_lane_contacts`, and the fused pass skips them)
-Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc zlb zhb")
+# dwin (3,): whether the droppers' first rows (Catenary.dlo) are sorted, and the range of droppers
+# [a, b) whose first row lay in the rows solved last step (see :func:`active_sets`)
+Work = namedtuple("Work", "zc zlo zhi gidx gval slack contact cs csl sl cpc hpc zlb zhb dwin")
 # force, pen (n_t, n_c, B) contact force and penetration; head (n_t, n_pan, B); sup (n_t, n_sup, B);
 # iters (B,) active-set passes; fail (B,) the step a lane failed at (-1: none); end (B,) the steps of
 # each lane's run (a faster lane leaves the line earlier: from then on it is carried, not solved)
@@ -902,14 +905,26 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
     for b in range(B):
         cor.cpc[:, b] = 0.0
         cor.hpc[:, b] = 0.0
+    # the droppers whose first row lies in [lo, hi): on sorted first rows a range [a, b) found by
+    # bisection, so that a step's cost does not grow with the line beyond the rows solved (a
+    # moving window on a long line). Coefficients and slack flags are only ever set for the
+    # droppers of the step's W, so clearing the union of last step's range and this one's leaves
+    # every other dropper as the full sweep over all of them did (zero, taut); W in dropper order.
+    if cor.dwin[0] != 0:
+        a = np.searchsorted(cat.dlo, lo)
+        bb = np.searchsorted(cat.dlo, hi)
+    else:
+        a, bb = 0, nd
     nw = 0
-    for j in range(nd):
+    for j in range(min(a, cor.dwin[1]), max(bb, cor.dwin[2])):
         cor.cs[j, :] = 0.0
-        if lo <= cat.dlo[j] and cat.dhi[j] <= hi:
+        if a <= j < bb and lo <= cat.dlo[j] and cat.dhi[j] <= hi:
             W[nw] = j
             nw += 1
         else:
             cor.slack[j, :] = False
+    cor.dwin[1] = a
+    cor.dwin[2] = bb
     for b in range(B):
         if rec.fail[b] >= 0 or step >= rec.end[b]:
             continue

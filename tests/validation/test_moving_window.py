@@ -199,6 +199,30 @@ def test_windowed_lanes_equal_their_single_runs(tiny_path):
         assert np.allclose(got.support_height_m, one.support_height_m, rtol=0, atol=1e-12)
 
 
+def test_the_droppers_found_by_bisection_are_those_of_the_full_scan(tiny_path, monkeypatch):
+    # each step finds the droppers in its rows by bisection of their sorted first rows; with the
+    # sort flag taken away it looks at every dropper of the line, as before: the same runs to the
+    # bit, through a short window that moves along the whole line (droppers entering and leaving
+    # it every few steps), one lane with a high uplift to slacken the droppers around its head
+    base = {"catenary.n_spans": 8, "run.window_spans": [4, 5], "run.start_position_m": 60.0,
+            "run.moving_window": {"behind_m": 60.0, "ahead_m": 60.0}}
+    systems = []
+    for v in ({}, {"pantograph.static_force_N": 260.0}, {"catenary.contact_wire.tension_N": 22_000.0}):
+        cfg = load_config(tiny_path, {**base, **v})
+        systems.append(build_system(cfg, cfg.run.speeds_km_h[0]))
+    from pantocli.solve import fast
+
+    assert fast._sorted_rows(factorise(systems[0], Integrator.from_run(
+        systems[0].config.run.integrator, systems[0].config.run.hht_alpha, systems[0].config.run.time_step_s)).lo)
+    bisected = simulate_batch(systems)
+    monkeypatch.setattr(fast, "_sorted_rows", lambda rows: False)
+    scanned = simulate_batch(systems)
+    for a, b in zip(bisected, scanned, strict=True):
+        assert np.array_equal(a.contact_force_N, b.contact_force_N)
+        assert np.array_equal(a.support_height_m, b.support_height_m)
+        assert a.active_set_iterations == b.active_set_iterations
+
+
 def test_windowed_lanes_at_other_speeds_are_other_batches(tiny_path):
     # a batch's window covers every lane's heads: a faster lane would widen a slower one's
     over = {"run.moving_window": {}}
