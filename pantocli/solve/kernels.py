@@ -223,9 +223,9 @@ def forward(w, U, y, g, start):
 
     L is unit lower triangular with half-bandwidth 5 stored by rows, ``U[i, k] = L[i, i - k]``,
     shape (n + 5, 6) shared or (G, n + 5, 5, L) per lane (no column 0: :func:`at_u`); y has shape
-    (G, n, L). The last five
-    rows ride in registers and the nearest is applied last, so one multiply-add sits on the chain
-    of dependent rows; the loop is unrolled by five so that the carried rows rotate by renaming.
+    (G, n, L). The last five rows ride in registers and the nearest is applied last, so one
+    multiply-add sits on the chain of dependent rows; the loop is unrolled by five so that the
+    carried rows rotate by renaming.
     """
     n, L = y.shape[1], y.shape[2]
     o = g * n * L
