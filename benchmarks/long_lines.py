@@ -4,8 +4,10 @@ factorisation (with the dropper columns), the time loop, the whole run as ``pant
 it (post-processing and writing the CSV files included) and the process's peak resident memory.
 Each line is solved whole (exact) and with ``run.moving_window: {}`` (the defaults: 400 m behind
 and 500 m ahead of the pantograph, the far field left out); the window's statistics are printed against
-the whole line's. Then the time loop per metre travelled against the 13-span whole line, and the
-longest line's solve time against the 13-span line's.
+the whole line's, with the window's horizon (:func:`pantocli.simulation.window_horizon_m`: up to
+there the window is the whole line's to round-off, past it approximate) against the evaluation
+window's end. Then the time loop per metre travelled against the 13-span whole line, and the
+longest line's solve time against the 13-span line's. ``--edges fixed``: the window's fixed ends.
 
     python benchmarks/long_lines.py [--spans 13 26 52 104] [--modes whole window] [--config s50-1-305.yaml]
     python benchmarks/long_lines.py --lines 13:whole 104:window --repeat 5
@@ -43,8 +45,9 @@ from pantocli.model.system import build_system
 from pantocli.solve.common import Integrator
 from pantocli.solve.fast import factorise, simulate_batch
 from pantocli.api import simulate
+from pantocli.simulation import window_horizon_m
 n = int(sys.argv[2])
-over = {"catenary.n_spans": n, **({"run.moving_window": {}} if sys.argv[3] == "window" else {})}
+over = {"catenary.n_spans": n, **({"run.moving_window": {"edges": sys.argv[5]}} if sys.argv[3] == "window" else {})}
 cfg = load_config(os.path.join(sys.argv[1], "configs", sys.argv[4]), over)
 t0 = time.perf_counter(); cat = build_catenary(cfg.catenary, cfg.run); t_build = time.perf_counter() - t0
 v = cfg.run.speeds_km_h[0]
@@ -64,6 +67,7 @@ print(json.dumps({"spans": n, "mode": sys.argv[3], "Fm_N": float(st["mean_contac
                   "sd_N": float(st["std_contact_force_N"]), "unknowns": system.n, "steps": len(res.t_s) - 1, "build_s": t_build,
                   "factor_s": t_factor, "loop_s": res.loop_time_s, "solve_s": t_solve, "whole_s": t_whole,
                   "travel_m": float(res.position_m[-1, 0] - res.position_m[0, 0]),
+                  "horizon_m": window_horizon_m(cfg, v), "evaluation_end_m": cfg.window_m()[1],
                   "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
@@ -76,6 +80,7 @@ def main() -> None:
     ap.add_argument("--lines", nargs="+", default=None, metavar="SPANS:MODE",
                     help="the runs as spans:mode pairs (instead of --spans x --modes)")
     ap.add_argument("--repeat", type=int, default=1, help="run the list this many times in turn; medians")
+    ap.add_argument("--edges", choices=["absorbing", "fixed"], default="absorbing", help="the moving window's ends")
     args = ap.parse_args()
     if args.lines:
         args.runs = [(int(a), b) for a, b in (x.split(":") for x in args.lines)]
@@ -99,8 +104,8 @@ def _one_round(args, env, rows: dict[tuple[int, str], dict]) -> None:
     """Each line of the list in a fresh process, one after the other; the ratios of this round."""
     first = None
     for n, mode in args.runs:
-        out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), mode, args.config], capture_output=True,
-                             text=True, check=True, env=env)
+        out = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), mode, args.config, args.edges],
+                             capture_output=True, text=True, check=True, env=env)
         r = json.loads(out.stdout.strip().splitlines()[-1])
         rows[n, mode] = r
         first = first or r
@@ -111,6 +116,10 @@ def _one_round(args, env, rows: dict[tuple[int, str], dict]) -> None:
         print(f"{r['spans']:5d}{mode:>8s}{r['unknowns']:10d}{r['steps']:8d}{r['build_s']:10.2f}"
               f"{r['factor_s']:11.2f}{r['loop_s']:10.2f}{r['solve_s']:10.2f}{r['whole_s']:10.2f}"
               f"{r['peak_MiB']:11.1f}{per_m:12.2f}x{diff:>22s}", flush=True)
+        if mode == "window":
+            where = "within" if r["evaluation_end_m"] <= r["horizon_m"] else "PAST"
+            print(f"{'':13s}the window exact up to x = {r['horizon_m']:.0f} m (its horizon); the evaluation window "
+                  f"ends at {r['evaluation_end_m']:g} m, {where} it; the run travels {r['travel_m']:.0f} m", flush=True)
     for b in _longest(args, rows):
         print(f"{b['spans']} spans ({b['mode']}) against {first['spans']} spans ({first['mode']}): solve "
               f"{b['solve_s'] / first['solve_s']:.1f}x, loop {b['loop_s'] / first['loop_s']:.1f}x for "

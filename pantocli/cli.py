@@ -261,6 +261,16 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
         click.echo(f"{cfg.name}: {cfg.catenary.name} / {cfg.pantograph.name}, solver {solver}, "
                    f"window {cfg.run.window_label()}{solved}")
         click.echo(_stats_table(outcome))
+        if mw is not None:
+            from pantocli.simulation import window_horizon_m
+
+            for sp in outcome.speeds:
+                edge = window_horizon_m(cfg, sp.speed_km_h)
+                if edge < cfg.window_m()[1]:
+                    click.echo(f"warning: {sp.speed_km_h:g} km/h: past x = {edge:.0f} m the moving window's ends can "
+                               f"reach the pantographs (the evaluation window ends at {cfg.window_m()[1]:g} m): its "
+                               "statistics are approximate there (README, \"Moving window\"; a longer behind_m / "
+                               "ahead_m or the whole line make them exact)", err=True)
         for sp in outcome.speeds:
             for p in sp.pantographs:
                 if p.checks["wave_speed_warning"]:

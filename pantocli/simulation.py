@@ -100,6 +100,53 @@ def check_solver(config: SimulationConfig, solver: str) -> None:
         raise ModelError(f"run.moving_window: the {solver} solver solves the whole line (it is what the fast "
                          "solver's window is checked against); leave moving_window out (null) or use the fast solver",
                          field="run.moving_window")
+    cat = config.catenary
+    parts = [s.catenary for s in cat.sections] if isinstance(cat, LineConfig) else [cat]
+    if config.run.moving_window.edges == "absorbing" and any(c.stitch_wire is not None for c in parts):
+        raise ModelError("run.moving_window.edges: 'absorbing' is the banded line's (a stitched catenary is solved in "
+                         "its renumbered-band form, whose window holds the line beyond its ends at the static state); "
+                         "given 'absorbing' on a stitched line, allowed here: 'fixed'",
+                         field="run.moving_window.edges")
+
+
+def fastest_wave_m_s(config: SimulationConfig) -> float:
+    """The fastest transverse wave on the line's wires, ``max sqrt(T / mu)`` over the contact,
+    messenger and stitch wires of every section, as designed [m/s] (point masses only slow them)."""
+    cat = config.catenary
+    parts = [s.catenary for s in cat.sections] if isinstance(cat, LineConfig) else [cat]
+    wires = [w for c in parts for w in (c.contact_wire, c.messenger_wire, c.stitch_wire) if w is not None]
+    return max(float(np.sqrt(w.tension_N / w.line_density_kg_m)) for w in wires)
+
+
+def window_horizon_m(config: SimulationConfig, speed_km_h: float) -> float:
+    """Where the leading pantograph is when a wave sent out from the run's start could first come
+    back from a moving window's end [m] (inf without a window, or where no end is ever met inside
+    the line). Up to there the window's run is the whole line's to round-off; past it the waves that
+    its ends reflect (fixed edges) or do not take in (absorbing ones) reach the pantographs, and
+    the statistics are approximate (README, "Moving window").
+
+    With the fastest wave c (:func:`fastest_wave_m_s`) and the speed v: the front end, ``ahead_m``
+    = A ahead of the first pantograph, is reached by the run's first waves after ``A / (c - v)``
+    and what it sends back is at the pantograph ``A / (c + v)`` later; the rear end, ``behind_m`` =
+    B behind the last, is inside the line from when that pantograph is B past the line's start, a
+    wave meets it ``B / (c + v)`` after leaving, and what comes back catches up ``B / (c - v)``
+    later. Conservative: the measured errors set in later (the contact wire's slower waves carry
+    most of the energy; tests/validation/test_moving_window.py)."""
+    mw = config.run.moving_window
+    if mw is None:
+        return float("inf")
+    c, v = fastest_wave_m_s(config), speed_km_h / 3.6
+    if v >= c:
+        return float("inf")
+    x0 = config.run.start_position_m
+    last0 = x0 - max(config.train.pantograph_offsets_m)
+    length = config.catenary.length_m
+    t = float("inf")
+    if x0 + mw.ahead_m < length:
+        t = min(t, mw.ahead_m / (c - v) + mw.ahead_m / (c + v))
+    inside = max(0.0, (mw.behind_m - last0) / v)
+    t = min(t, max(inside, mw.behind_m / (c + v)) + mw.behind_m / (c - v))
+    return x0 + v * t
 
 
 def evaluate(config: SimulationConfig, speed_km_h: float, res: SimulationResult, wall_time_s: float,

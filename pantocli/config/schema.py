@@ -714,13 +714,20 @@ WINDOW_TOL_M = 1e-6
 
 class MovingWindow(_Frozen):
     """Solve each step only over the line from ``behind_m`` behind the last pantograph to ``ahead_m``
-    ahead of the first, the rest held at its static state: a run's cost per metre travelled then
-    stays flat on a long line. An approximation (the far field is left out), tested against the
-    whole line: the defaults keep the window statistics within 0.1 % (tests/validation/
-    test_moving_window.py). The fast solver's option."""
+    ahead of the first, the rest left out: a run's cost per metre travelled then stays flat on a
+    long line. An approximation: the whole line's to round-off up to its horizon
+    (:func:`pantocli.simulation.window_horizon_m`: where the waves the run sends out could first
+    come back from an end), approximate past it (the seed line in steady state, 80 spans: sigma
+    some 20 % off with the defaults, most of it from the front end; tests/validation/
+    test_moving_window.py and README, "Long lines"). ``panto simulate`` warns where an evaluation
+    window runs past the horizon. The fast solver's option."""
 
     behind_m: _within(0, 1e5) = Field(default=400.0, description="Line kept behind the last pantograph [m].")
     ahead_m: _within(0, 1e5) = Field(default=500.0, description="Line kept ahead of the first pantograph [m].")
+    edges: Literal["absorbing", "fixed"] = Field(
+        default="absorbing", description="The window's ends: 'absorbing' cuts the wires there and ends each in a "
+        "dashpot matched to its impedance, sqrt(T mu) (the waves leave the window); 'fixed' holds the line beyond at "
+        "its static state (the waves come back from the ends, which on a long line builds up inside the window).")
 
     @model_validator(mode="after")
     def _long_enough(self) -> MovingWindow:

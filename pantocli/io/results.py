@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from pantocli.io.writers import sha256_file, versions, write_csv, write_json
-from pantocli.simulation import SimulationOutcome, SpeedOutcome, stagger_m
+from pantocli.simulation import SimulationOutcome, SpeedOutcome, stagger_m, window_horizon_m
 
 TIME_HISTORY_COLUMNS = ("time_s", "position_m", "contact_force_N", "contact_force_filtered_N",
                         "head_displacement_m", "lateral_position_m")
@@ -65,6 +65,9 @@ def summary_dict(outcome: SimulationOutcome, config_path: Path | str | None) -> 
             "time_history_file": time_history_name(outcome, sp.speed_km_h),
             "support_uplift_file": time_history_name(outcome, sp.speed_km_h, "support_uplift"),
             "n_steps": int(len(sp.result.t_s) - 1),
+            # a moving window's horizon: up to there the run is the whole line's (null: no window)
+            "moving_window_horizon_m": (window_horizon_m(outcome.config, sp.speed_km_h)
+                                        if outcome.config.run.moving_window is not None else None),
             "active_set_iterations": sp.result.active_set_iterations,
             "solve_time_s": sp.solve_time_s,
             "wall_time_s": sp.wall_time_s,

@@ -16,14 +16,15 @@ def _per_element(value: float | NDArray[np.float64], extra_axes: int) -> float |
     return value if a.ndim == 0 else a.reshape(a.shape + (1,) * extra_axes)
 
 
-def stiffness(h_m: NDArray[np.float64], EI_Nm2: float | NDArray[np.float64], tension_N: float) -> NDArray[np.float64]:
+def stiffness(h_m: NDArray[np.float64], EI_Nm2: float | NDArray[np.float64],
+              tension_N: float | NDArray[np.float64]) -> NDArray[np.float64]:
     """Element stiffness, bending plus geometric (tension) part.
 
     Parameters
     ----------
     h_m : ndarray, shape (n_el,)  Element lengths [m].
     EI_Nm2 : Bending stiffness [N m^2], one value or one per element.
-    tension_N : Axial tension [N].
+    tension_N : Axial tension [N], one value or one per element.
 
     Returns
     -------
@@ -42,7 +43,7 @@ def stiffness(h_m: NDArray[np.float64], EI_Nm2: float | NDArray[np.float64], ten
         np.concatenate([3 * h, 4 * h**2, -3 * h, -(h**2)], axis=2),
         np.concatenate([-36 * one, -3 * h, 36 * one, -3 * h], axis=2),
         np.concatenate([3 * h, -(h**2), -3 * h, 4 * h**2], axis=2),
-    ], axis=1) * (tension_N / (30 * h))
+    ], axis=1) * (_per_element(tension_N, 2) / (30 * h))
     return bend + geo
 
 

@@ -46,13 +46,16 @@ DOF_PER_NODE = 4
 WC, TC, WM, TM = 0, 1, 2, 3
 
 
+def _wire_dofs(mesh: Mesh, offset: int) -> NDArray[np.int64]:
+    """The global unknowns (n_el, 4) of one wire's elements, node after node."""
+    i = np.arange(len(mesh.h_m))
+    return np.stack([DOF_PER_NODE * i + offset, DOF_PER_NODE * i + offset + 1,
+                     DOF_PER_NODE * (i + 1) + offset, DOF_PER_NODE * (i + 1) + offset + 1], axis=1)
+
+
 def _assemble_wire(mesh: Mesh, EI: float, T: float, mu: float, g: float, offset: int, n_dof: int):
     """COO triplets of one wire's stiffness and mass, and its weight vector, in global numbering."""
-    h = mesh.h_m
-    i = np.arange(len(h))
-    dofs = np.stack([DOF_PER_NODE * i + offset, DOF_PER_NODE * i + offset + 1,
-                     DOF_PER_NODE * (i + 1) + offset, DOF_PER_NODE * (i + 1) + offset + 1], axis=1)
-    return _assemble_elements(h, dofs, EI, T, mu, g, n_dof)
+    return _assemble_elements(mesh.h_m, _wire_dofs(mesh, offset), EI, T, mu, g, n_dof)
 
 
 def _assemble_elements(h, dofs, EI, T, mu, g, n_dof):
@@ -64,6 +67,38 @@ def _assemble_elements(h, dofs, EI, T, mu, g, n_dof):
     f = np.zeros(n_dof)
     np.add.at(f, dofs.ravel(), beam.gravity_load(h, mu, g).ravel())
     return rows, cols, ke, me, f
+
+
+@dataclass(frozen=True)
+class WireElements:
+    """The wires' beam elements (contact, messenger and stitch wires), each with its own values:
+    what a cut through the line takes out (a moving window's absorbing edges,
+    :mod:`pantocli.solve.edges`). All arrays (n_el,) but ``dofs``."""
+
+    dofs: NDArray[np.int64]                 # (n_el, 4) free index of [w_1, theta_1, w_2, theta_2] (-1: fixed)
+    h_m: NDArray[np.float64]                # element lengths [m]
+    EI_Nm2: NDArray[np.float64]             # bending stiffness [N m^2]
+    tension_N: NDArray[np.float64]          # the wire's tension [N]
+    line_density_kg_m: NDArray[np.float64]  # [kg/m]
+
+    def impedance_Ns_m(self) -> NDArray[np.float64]:
+        """Each element's wire's impedance to transverse waves, ``sqrt(T mu)`` [N s/m]: the dashpot
+        that ends a cut string without reflecting them."""
+        return np.sqrt(self.tension_N * self.line_density_kg_m)
+
+
+def _elements(parts, gmap: NDArray[np.int64]) -> WireElements:
+    """The wires' elements, from (h, global dofs, EI, T, mu) per wire, on the free unknowns."""
+    h = np.concatenate([np.asarray(p[0], dtype=float) for p in parts])
+
+    def each(v, hh):
+        return np.broadcast_to(np.asarray(v, dtype=float), hh.shape)
+
+    return WireElements(
+        dofs=np.concatenate([gmap[np.asarray(p[1])] for p in parts]).astype(np.int64), h_m=h,
+        EI_Nm2=np.concatenate([each(p[2], np.asarray(p[0])) for p in parts]),
+        tension_N=np.concatenate([each(p[3], np.asarray(p[0])) for p in parts]),
+        line_density_kg_m=np.concatenate([each(p[4], np.asarray(p[0])) for p in parts]))
 
 
 @dataclass(frozen=True)
@@ -108,6 +143,7 @@ class CatenaryModel:
     wires: tuple[ContactWire, ...] = ()    # the contact wires, one per tension section (() : one, the mesh's)
     anchor_heights_m: tuple[float, float] = (0.0, 0.0)   # a catenary's contact-wire height at its two anchors
     node_key: NDArray[np.float64] | None = None    # (n,) of a line of sections: each unknown's place in node order
+    elements: WireElements | None = None           # the wires' beam elements (what a cut through the line takes out)
 
     @property
     def contact_wires(self) -> tuple[ContactWire, ...]:
@@ -331,12 +367,18 @@ def build_catenary(cat: CatenaryConfig, run: RunSettings) -> CatenaryModel:
         f = f - K_all[free][:, end_c] @ h_end
     u_static = spla.spsolve(K.tocsc(), f)
     support_c = gmap[DOF_PER_NODE * mesh.support_nodes + WC]
+    wire_parts = [(mesh.h_m, _wire_dofs(mesh, WC), EI_c, cw.tension_N, mu_c),
+                  (mesh.h_m, _wire_dofs(mesh, WM), mw.EI_Nm2, mw.tension_N, mw.line_density_kg_m)]
+    if st_list:
+        sw = cat.stitch_wire
+        wire_parts.append((np.concatenate(st_h), np.concatenate(st_dofs), sw.EI_Nm2, sw.tension_N,
+                           sw.line_density_kg_m))
     return CatenaryModel(
         mesh=mesh, free=free, gmap=gmap, M=M, K=K, K0=K0, C=C, f=f,
         dropper_m=gmap[dm_g], dropper_c=gmap[dc_g], dropper_e0_m=e0, dropper_k_N_m=kd,
         dropper_force_N=f_drop, support_c=support_c, u_static=u_static, target_contact_m=held_target,
         deviation=dev, n_stitch=st_rows, stitch_node=np.array(st_node, dtype=np.int64),
-        anchor_heights_m=(float(h_end[0]), float(h_end[1])),
+        anchor_heights_m=(float(h_end[0]), float(h_end[1])), elements=_elements(wire_parts, gmap),
     )
 
 
@@ -391,6 +433,10 @@ def build_line(line: LineConfig, run: RunSettings) -> CatenaryModel:
         stitch_node=(np.concatenate([p.stitch_node + noff[i] for i, p in enumerate(parts) if p.stitch_node is not None])
                      if n_stitch else None),
         wires=wires, node_key=keys,
+        elements=WireElements(
+            dofs=np.concatenate([shift(p.elements.dofs, off[i]) for i, p in enumerate(parts)]),
+            **{f: np.concatenate([getattr(p.elements, f) for p in parts])
+               for f in ("h_m", "EI_Nm2", "tension_N", "line_density_kg_m")}),
     )
 
 

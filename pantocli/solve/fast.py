@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from pantocli.errors import ConvergenceError
 from pantocli.model.catenary import DOF_PER_NODE
 from pantocli.model.system import ABSENT_M, System
+from pantocli.solve import edges
 from pantocli.solve import kernels as kn
 from pantocli.solve.common import (
     MAX_ACTIVE_SET_ITERATIONS,
@@ -249,24 +250,35 @@ def row_positions_m(system: System) -> NDArray[np.float64]:
     return x
 
 
-def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64], U: NDArray[np.float64],
-            dinv: NDArray[np.float64], it: Integrator, G: int, L: int) -> kn.Window:
+def _window(lanes: list[System], cat: kn.Catenary, x: NDArray[np.float64], ends: NDArray[np.int64],
+            U: NDArray[np.float64], dinv: NDArray[np.float64], it: Integrator, G: int, L: int) \
+        -> tuple[kn.Window, kn.Catenary]:
     """The rows each step solves: the whole line, or ``run.moving_window``'s rows from
     ``behind_m`` behind the last head to ``ahead_m`` ahead of the first (the lanes of a windowed
     batch run at one speed: one window is each lane's own; the window's
     start moving in steps of :data:`~pantocli.solve.kernels.WINDOW_QUANTUM` rows); with the band
-    of A and the whole line's factor for the patches at its start."""
+    of A and the whole line's factor for the patches at its start. With absorbing edges
+    (:mod:`pantocli.solve.edges`) the cuts at the window's ends, and the catenary with M's and C's
+    values its own (the cuts change them in place; per lane where the lanes' cuts differ)."""
     n_t = x.shape[0]
     s0 = lanes[0]
     n = s0.cat.n
     mw = s0.config.run.moving_window
+    none = np.zeros(1, dtype=np.int64)
     if mw is None:
         return kn.Window(lo=np.zeros(n_t, dtype=np.int64), hi=np.full(n_t, n, dtype=np.int64), Ab=U, Kb=U, Uf=U,
-                         dinvf=dinv, at=np.zeros(2, dtype=np.int64), cpl=np.zeros((G, BW, L)))
+                         dinvf=dinv, at=np.zeros(2, dtype=np.int64), cpl=np.zeros((G, BW, L)), absorb=False,
+                         klo=none, khi=none, ptr=none, first=none, row=none, ell=none, col=none, band=none,
+                         dM=np.zeros((1, 1)), dC=np.zeros((1, 1)), dA=np.zeros((1, 1)), cols0=cat.cols,
+                         Mv0=cat.Mv, Cv0=cat.Cv,
+                         Ab0=U, cur=np.zeros(2, dtype=np.int64)), cat
     alive = np.arange(n_t)[:, None] < ends[None, :]                     # (n_t, B)
     xa = np.where(alive[:, None, :], x, np.inf).min(axis=(1, 2))        # the last head of every lane
     xb = np.where(alive[:, None, :], x, -np.inf).max(axis=(1, 2))       # the first
     lo, hi = window_steps(row_positions_m(s0), xa - mw.behind_m, xb + mw.ahead_m, kn.WINDOW_QUANTUM)
+    absorb = mw.edges == "absorbing"
+    if absorb:
+        lo, hi = edges.snap(lo, hi, edges.node_rows(s0), kn.WINDOW_QUANTUM)
 
     def band(A: sp.spmatrix) -> NDArray[np.float64]:
         ab = np.zeros((n, BW + 1))
@@ -282,8 +294,31 @@ def _window(lanes: list[System], x: NDArray[np.float64], ends: NDArray[np.int64]
     else:
         per = [bands(s) for s in lanes]
         Ab, Kb = _lanes([a for a, _ in per], G, L), _lanes([k for _, k in per], G, L)
+    cut_args: dict[str, object] = dict(absorb=False, klo=none, khi=none, ptr=none, first=none, row=none, ell=none,
+                                      col=none, band=none, dM=np.zeros((1, 1)), dC=np.zeros((1, 1)),
+                                      dA=np.zeros((1, 1)), cols0=cat.cols, Mv0=cat.Mv, Cv0=cat.Cv, Ab0=Ab)
+    if absorb:
+        rear = np.unique(lo[lo > 0])
+        front = np.unique(hi[hi < n])
+        cu = edges.cuts(lanes, it, cat.cols, rear, front)
+        klo = np.where(lo > 0, np.searchsorted(rear, lo), -1).astype(np.int64)
+        khi = np.where(hi < n, len(rear) + np.searchsorted(front, hi), -1).astype(np.int64)
+
+        def own(values: NDArray[np.float64], deltas: NDArray[np.float64]) -> NDArray[np.float64]:
+            """The values to change in place: per lane where the lanes' cuts differ."""
+            if values.ndim == 2 and not np.all(deltas == deltas[:, :1]):
+                return _lanes([values] * len(lanes), G, L)
+            return values.copy()
+
+        Mv, Cv = own(cat.Mv, cu.dM), own(cat.Cv, cu.dC)
+        cat = cat._replace(cols=cat.cols.copy(), Mv=Mv, Cv=Cv)
+        Kb = np.zeros((n, BW + 1))          # the rows outside load nothing: cut off
+        cut_args = dict(absorb=True, klo=klo, khi=khi, ptr=cu.ptr, first=cu.first, row=cu.row, ell=cu.ell,
+                        col=cu.col, band=cu.band, dM=cu.dM, dC=cu.dC, dA=cu.dA, cols0=cat.cols.copy(),
+                        Mv0=Mv.copy(), Cv0=Cv.copy(), Ab0=Ab.copy())
     return kn.Window(lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), Ab=Ab, Kb=Kb, Uf=U, dinvf=dinv,
-                     at=np.zeros(2, dtype=np.int64), cpl=np.zeros((G, BW, L)))
+                     at=np.zeros(2, dtype=np.int64), cpl=np.zeros((G, BW, L)), cur=-np.ones(2, dtype=np.int64),
+                     **cut_args), cat
 
 
 def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = None) \
@@ -441,7 +476,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
                      end=ends)
     c = (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha)
 
-    win = _window(lanes, x, ends, U, dinv, it, G, L)
+    win, cat = _window(lanes, cat, x, ends, U, dinv, it, G, L)
     prof = np.zeros(len(kn.STAGES), dtype=np.int64)
     t_loop = time.perf_counter()
     kn.time_loop(LaneWidth(L), _ONE, hht, c, cat, pan, geo, st, cor, rec, MAX_ACTIVE_SET_ITERATIONS, prof, win)

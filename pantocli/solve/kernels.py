@@ -70,7 +70,12 @@ have not moved (d = 0); rows that fall behind ``lo`` are frozen where they are, 
 load the window through their stiffness coupling (:func:`freeze_rows`, in a pass of its own when
 the window moves: inside the fused pass its five-row loop cost the single run 14 %). The droppers in
 the active sets are those whose column lies inside the rows solved (a dropper across the edge
-is held taut). ``lo`` moves in steps of :data:`WINDOW_QUANTUM` rows.
+is held taut). ``lo`` moves in steps of :data:`WINDOW_QUANTUM` rows. That is the window with
+``edges: fixed``; with ``edges: absorbing`` (the default, :mod:`pantocli.solve.edges`) the line is
+cut at both ends instead: the wires' elements across an end are taken out of M's, C's and A's
+values in the rows kept (changed in place, :func:`move_edges`), each cut wire ends in a dashpot
+``sqrt(T mu)``, the rows outside load nothing (``Kb`` zero), and the end ``hi`` moves in whole
+quanta too, its last rows refactorised (:func:`refactor_rows`).
 
 Stages of a step
 ----------------
@@ -154,8 +159,14 @@ Records = namedtuple("Records", "force pen head sup iters fail end")
 # solved" above); Ab, Kb (n, 6) / (G, n, 6, L) the bands of A and K by rows (Ab[i, k] = A[i, i - k]);
 # Uf, dinvf the whole line's factor (cat.U and cat.dinv are patched at the window's start); at (2,)
 # the rows now patched: first row and count; cpl (G, BAND, L) the frozen rows' stiffness coupling
-# into the window's first five rows (:func:`freeze_rows`)
-Window = namedtuple("Window", "lo hi Ab Kb Uf dinvf at cpl")
+# into the window's first five rows (:func:`freeze_rows`).
+# Absorbing edges (:mod:`pantocli.solve.edges`; ``absorb`` False: none): klo, khi (n_t,) the cut at
+# each step's start and end (-1: none); the cuts' entries ptr (n_cut + 1,), first (n_cut,), row, ell,
+# col (a freed ELL slot's new column, -1: none), band (n_e,), deltas dM, dC, dA (n_e, B); cols0, Mv0,
+# Cv0, Ab0 the pattern and values without a cut (cat.cols, cat.Mv, cat.Cv and Ab change in place);
+# cur (2,) the cuts in place now (start, end)
+Window = namedtuple("Window", "lo hi Ab Kb Uf dinvf at cpl absorb klo khi ptr first row ell col band dM dC dA "
+                              "cols0 Mv0 Cv0 Ab0 cur")
 BAND = 5                # half-bandwidth of the catenary matrices (node-by-node [w_c, t_c, w_m, t_m])
 
 
@@ -1082,6 +1093,30 @@ PATCH_TOL = 4e-15       # a refactorised row equal to the whole line's within th
 PATCH_MAX = 4096        # rows refactorised at most
 
 
+@njit(cache=True, inline="always")
+def _factor_row(Ab, U, dinv, lo, i, cu):
+    """Row i of the LDL^T factor of ``A[lo:, lo:]`` from the rows before it (2-D views of one
+    lane; U holds column k at ``k + cu``); returns the pivot d."""
+    for k in range(BAND, 0, -1):
+        j = i - k
+        if j < lo:
+            U[i, k + cu] = 0.0
+            continue
+        v = Ab[i, k]
+        for m in range(k + 1, BAND + 1):
+            if i - m < lo:
+                break
+            v -= U[i, m + cu] * U[j, m - k + cu] / dinv[i - m]
+        U[i, k + cu] = v * dinv[j]
+    d = Ab[i, 0]
+    for m in range(1, BAND + 1):
+        if i - m < lo:
+            break
+        d -= U[i, m + cu] * U[i, m + cu] / dinv[i - m]
+    dinv[i] = 1.0 / d
+    return d
+
+
 @njit(cache=True)
 def _patch_one(Ab, U, dinv, Uf, dinvf, lo):
     """Rows ``lo, lo + 1, ...`` of the LDL^T factor of ``A[lo:, lo:]`` (2-D views of one lane)
@@ -1093,31 +1128,118 @@ def _patch_one(Ab, U, dinv, Uf, dinvf, lo):
     i = lo
     same = 0
     while i < n and i - lo < PATCH_MAX and same < 5:
+        d = _factor_row(Ab, U, dinv, lo, i, cu)
         scale = 0.0
-        for k in range(BAND, 0, -1):
-            j = i - k
-            if j < lo:
-                U[i, k + cu] = 0.0
-                continue
-            v = Ab[i, k]
-            for m in range(k + 1, BAND + 1):
-                if i - m < lo:
-                    break
-                v -= U[i, m + cu] * U[j, m - k + cu] / dinv[i - m]
-            U[i, k + cu] = v * dinv[j]
-            scale = max(scale, abs(Uf[i, k + cu]))
-        d = Ab[i, 0]
-        for m in range(1, BAND + 1):
-            if i - m < lo:
-                break
-            d -= U[i, m + cu] * U[i, m + cu] / dinv[i - m]
-        dinv[i] = 1.0 / d
+        for k in range(1, BAND + 1):
+            if i - k >= lo:
+                scale = max(scale, abs(Uf[i, k + cu]))
         ok = abs(d * dinvf[i] - 1.0) <= PATCH_TOL
         for k in range(1, BAND + 1):
             ok = ok and abs(U[i, k + cu] - Uf[i, k + cu]) <= PATCH_TOL * scale
         same = same + 1 if ok else 0
         i += 1
     return i - lo
+
+
+@njit(cache=True)
+def _rows_one(Ab, U, dinv, lo, a, b):
+    """Rows ``[a, b)`` of the factor of ``A[lo:, lo:]`` from the rows before a (one lane's views)."""
+    cu = U.shape[1] - (BAND + 1)
+    for i in range(a, b):
+        _factor_row(Ab, U, dinv, lo, i, cu)
+
+
+def refactor_rows(U, dinv, win, lo, a, b):
+    """Rows ``[a, b)`` of the factor of the window's block ``A[lo:, lo:]`` refactorised from
+    ``win.Ab``, every lane of a per-lane factor on its own (a moving window's absorbing end)."""
+    raise NotImplementedError
+
+
+@overload(refactor_rows)
+def _refactor_rows(U, dinv, win, lo, a, b):
+    if U.ndim == 2:
+        def impl(U, dinv, win, lo, a, b):
+            _rows_one(win.Ab, U, dinv, lo, a, b)
+        return impl
+
+    def impl4(U, dinv, win, lo, a, b):
+        for g in range(U.shape[0]):
+            for ln in range(U.shape[3]):
+                _rows_one(win.Ab[g, :, :, ln], U[g, :, :, ln], dinv[g, :, ln], lo, a, b)
+    return impl4
+
+
+def set_entry(a, a0, r, k, d, e, on, moved):
+    """``a[r, k]`` (every lane's) back to ``a0``'s value, or where ``on`` the cut's: ``a0``'s plus
+    the delta ``d[e]`` of its lane, or the delta alone in a slot the cut ``moved`` to a column of
+    its own (shared arrays take lane 0's delta: their lanes' catenaries are one)."""
+    raise NotImplementedError
+
+
+@overload(set_entry)
+def _set_entry(a, a0, r, k, d, e, on, moved):
+    if a.ndim == 2:
+        def impl(a, a0, r, k, d, e, on, moved):
+            if not on:
+                a[r, k] = a0[r, k]
+            elif moved:
+                a[r, k] = d[e, 0]
+            else:
+                a[r, k] = a0[r, k] + d[e, 0]
+        return impl
+
+    def impl4(a, a0, r, k, d, e, on, moved):
+        L = a.shape[3]
+        for g in range(a.shape[0]):
+            for ln in range(L):
+                if not on:
+                    a[g, r, k, ln] = a0[g, r, k, ln]
+                elif moved:
+                    a[g, r, k, ln] = d[e, g * L + ln]
+                else:
+                    a[g, r, k, ln] = a0[g, r, k, ln] + d[e, g * L + ln]
+    return impl4
+
+
+@njit(cache=True)
+def set_cut(cat, win, kc, on):
+    """Put cut ``kc``'s changes into M's, C's and A's values (``on``) or take them out."""
+    for e in range(win.ptr[kc], win.ptr[kc + 1]):
+        r, k, kb, mc = win.row[e], win.ell[e], win.band[e], win.col[e]
+        moved = mc >= 0
+        if moved:
+            cat.cols[r, k] = mc if on else win.cols0[r, k]
+        set_entry(cat.Mv, win.Mv0, r, k, win.dM, e, on, moved)
+        set_entry(cat.Cv, win.Cv0, r, k, win.dC, e, on, moved)
+        if kb >= 0:
+            set_entry(win.Ab, win.Ab0, r, kb, win.dA, e, on, False)
+
+
+@njit(cache=True)
+def move_edges(cat, win, step):
+    """The window's absorbing edges where step ``step`` has them: the cuts changed, the factor
+    patched at the start (:func:`patch_factor`, from the cut block's A) and refactorised at the end
+    from the first row either cut changes."""
+    kr, kf = win.klo[step], win.khi[step]
+    cr, cf = win.cur[0], win.cur[1]
+    a = -1
+    if kf != cf and cf >= 0:
+        set_cut(cat, win, cf, False)
+        a = win.first[cf]
+    if kr != cr:
+        if cr >= 0:
+            set_cut(cat, win, cr, False)
+        if kr >= 0:
+            set_cut(cat, win, kr, True)
+        patch_factor(cat.U, cat.dinv, win, win.lo[step])
+        win.cur[0] = kr
+    if kf != cf:
+        if kf >= 0:
+            set_cut(cat, win, kf, True)
+            a = win.first[kf] if a < 0 else min(a, win.first[kf])
+        if a >= 0:
+            refactor_rows(cat.U, cat.dinv, win, win.lo[step], a, win.hi[step])
+        win.cur[1] = kf
 
 
 def patch_factor(U, dinv, win, lo):
@@ -1163,7 +1285,9 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
     n_t = geo.x.shape[0]
     G = st.y.shape[0]
     B = G * st.y.shape[2]
-    if n_t > 1 and win.lo[1] > 0:
+    if n_t > 1 and win.absorb:
+        move_edges(cat, win, 1)
+    elif n_t > 1 and win.lo[1] > 0:
         patch_factor(cat.U, cat.dinv, win, win.lo[1])
     # the rows in motion end at the front: at the start, the rows of the start's own force
     lo1, cap1 = win.lo[min(1, n_t - 1)], win.hi[min(1, n_t - 1)]
@@ -1208,7 +1332,9 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
                 hi = max(hi, cat.dhi[cor.sl[k]])
             lo1, cap1 = win.lo[step + 1], win.hi[step + 1]
             hi = min(hi, cap1)
-            if lo1 != lo:
+            if win.absorb:
+                move_edges(cat, win, step + 1)
+            elif lo1 != lo:
                 patch_factor(cat.U, cat.dinv, win, lo1)
             front = hi
             for g in range(G):

@@ -43,11 +43,17 @@ def test_simulate_with_a_moving_window(tiny_path, tmp_path):
     assert res.exit_code == 0, res.output
     assert "solving 60 m behind to 80 m ahead of the pantographs (moving window)" in res.output
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["config"]["run"]["moving_window"] == {"behind_m": 60.0, "ahead_m": 80.0}
+    assert summary["config"]["run"]["moving_window"] == {"behind_m": 60.0, "ahead_m": 80.0, "edges": "absorbing"}
+    # so short a window is exact only up to x = 129 m (the evaluation window is 180 - 300 m): said
+    horizon = summary["speeds"][0]["moving_window_horizon_m"]
+    assert 120.0 < horizon < 140.0
+    assert f"past x = {horizon:.0f} m the moving window's ends can reach the pantographs" in res.output
     whole = CliRunner().invoke(main, ["simulate", str(tiny_path), "--set", "catenary.n_spans=8", "--set",
                                       "run.window_spans=[4,5]", "--out", str(tmp_path / "whole")])
     assert whole.exit_code == 0 and "moving window" not in whole.output
-    assert json.loads((tmp_path / "whole" / "summary.json").read_text())["config"]["run"]["moving_window"] is None
+    whole_summary = json.loads((tmp_path / "whole" / "summary.json").read_text())
+    assert whole_summary["config"]["run"]["moving_window"] is None
+    assert whole_summary["speeds"][0]["moving_window_horizon_m"] is None and "past x" not in whole.output
 
 
 def test_several_speeds_and_pantographs(tiny_path, tmp_path):

@@ -26,9 +26,10 @@ import scipy.linalg as sla
 import yaml
 
 from pantocli.config.loader import load_config
+from pantocli.errors import ModelError
 from pantocli.model.system import build_system
 from pantocli.post.statistics import statistics
-from pantocli.simulation import batch_key, evaluate
+from pantocli.simulation import batch_key, check_solver, evaluate, window_horizon_m
 from pantocli.solve import kernels as kn
 from pantocli.solve.common import Integrator, window_rows
 from pantocli.solve.fast import factorise, row_positions_m, simulate_batch, simulate_fast
@@ -44,14 +45,16 @@ def _statistics(cfg):
     return evaluate(cfg, v, simulate_fast(build_system(cfg, v)), 0.0, 0.0).pantographs
 
 
-def _agree(config: str, over: dict) -> None:
+def _agree(config: str, over: dict, edges: str = "absorbing") -> None:
     whole = load_config(CONFIGS / config, over)
-    window = whole.updated({"run.moving_window": {}})
+    window = whole.updated({"run.moving_window": {"edges": edges}})
     a, b = whole.window_m()
     mw = window.run.moving_window
-    # the window cuts the line on both sides all through the evaluation window
+    # the window cuts the line on both sides all through the evaluation window, which ends before
+    # the window's horizon (past it the statistics are approximate: see the horizon's test below)
     assert a - max(whole.train.pantograph_offsets_m) - mw.behind_m > 0.0
     assert b + mw.ahead_m < whole.catenary.length_m
+    assert b <= window_horizon_m(window, whole.run.speeds_km_h[0])
     for pw, pf in zip(_statistics(window), _statistics(whole), strict=True):
         for name, ref in pf.statistics.as_dict().items():
             got = pw.statistics.as_dict()[name]
@@ -76,13 +79,13 @@ RE330_LONG = {"catenary.n_spans": 24, "run.window_spans": [11, 12], "run.end_pos
 def test_the_default_window_on_a_stitched_line():
     # a coarser mesh and step than the shipped line's (the same model solved whole and windowed):
     # measured 1e-11 relative on the worst statistic
-    _agree("re330-330.yaml", {**RE330_LONG, "run.element_length_m": 1.0, "run.time_step_s": 0.002})
+    _agree("re330-330.yaml", {**RE330_LONG, "run.element_length_m": 1.0, "run.time_step_s": 0.002}, edges="fixed")
 
 
 @pytest.mark.slow
 def test_the_default_window_on_the_stitched_line_as_shipped():
     # the shipped mesh and step: measured 1e-11 relative (loop 14.0 s windowed, 20.2 s whole)
-    _agree("re330-330.yaml", RE330_LONG)
+    _agree("re330-330.yaml", RE330_LONG, edges="fixed")
 
 
 def test_the_renumbered_bands_refactorised_rows_are_the_trailing_blocks_factor():
@@ -179,11 +182,13 @@ def test_the_dropper_columns_on_their_own_rows_are_the_whole_lines():
     assert np.allclose(f.DZ, Z[cat.dropper_m] - Z[cat.dropper_c], rtol=1e-12, atol=1e-14 * np.max(np.abs(f.DZ)))
 
 
-def test_windowed_lanes_equal_their_single_runs(tiny_path):
-    # eight spans of 60 m with short windows (60 m either side), so that the window's start moves
-    # and is refactorised all along; lanes of their own catenaries (per-lane factors)
+@pytest.mark.parametrize("edges", ["absorbing", "fixed"])
+def test_windowed_lanes_equal_their_single_runs(tiny_path, edges):
+    # eight spans of 60 m with short windows (60 m either side), so that the window's ends move and
+    # are refactorised all along; lanes of their own catenaries (per-lane factors; with absorbing
+    # edges the tension variant's dashpots differ too: C per lane)
     base = {"catenary.n_spans": 8, "run.window_spans": [4, 5], "run.start_position_m": 60.0,
-            "run.moving_window": {"behind_m": 60.0, "ahead_m": 60.0}}
+            "run.moving_window": {"behind_m": 60.0, "ahead_m": 60.0, "edges": edges}}
     variants = [{}, {"catenary.contact_wire.tension_N": 22_000.0}, {"pantograph.masses_kg[0]": 9.0},
                 {"pantograph.static_force_N": 150.0, "catenary.dropper_stiffness_N_m": 50_000.0}]
     systems = []
@@ -310,3 +315,40 @@ def test_the_default_window_through_an_overlap(tmp_path):
             assert abs(got[name] - value) <= WITHIN * abs(value) + 1e-12, (a_m, name, got[name], value)
     # the rear edge passed section A's far anchor (850 m) before the second window
     assert 1300.0 - mw.behind_m > 850.0
+
+
+# the seed line on 40 spans (2 km), the pantograph from 0 to 1700 m (20 s), a window 200 m behind
+# the pantograph and 3 km ahead (its front beyond the line's end all through: the rear edge alone)
+REAR_ONLY = {"catenary.n_spans": 40, "run.window_spans": [30, 31], "run.end_position_m": 1700.0,
+             "run.moving_window": {"behind_m": 200.0, "ahead_m": 3000.0}}
+
+
+@pytest.mark.slow
+def test_a_window_is_exact_up_to_its_horizon_and_absorbing_edges_reflect_less():
+    """Up to :func:`~pantocli.simulation.window_horizon_m` (here x = 451 m: the rear edge enters
+    the line at 200 m, and the fastest wave, the messenger's 152 m/s, takes 3.0 s there and back)
+    the windowed run is the whole line's to round-off, whichever its edges; past it the waves the
+    edge reflects (fixed) or leaves out (absorbing) reach the pantograph. Measured over the run's
+    last 10 s (x > 850 m): 5.8 N rms off the whole line's contact force with fixed edges, 0.8 N with
+    absorbing ones (the pantograph's own sigma is 44 N)."""
+    base = load_config(CONFIGS / "s50-1-305.yaml", REAR_ONLY)
+    ref = simulate_fast(build_system(base.updated({"run.moving_window": None}), 305.0)).contact_force_N[:, 0]
+    scale = float(np.max(np.abs(ref)))
+    off = {}
+    for edges in ("absorbing", "fixed"):
+        cfg = base.updated({"run.moving_window.edges": edges})
+        horizon = window_horizon_m(cfg, 305.0)
+        assert 440.0 < horizon < 460.0
+        r = simulate_fast(build_system(cfg, 305.0))
+        x, d = r.position_m[:, 0], np.abs(r.contact_force_N[:, 0] - ref)
+        assert np.max(d[x <= horizon]) <= 1e-9 * scale, edges          # round-off: measured 1e-10 N
+        off[edges] = float(np.sqrt(np.mean(d[x > 850.0] ** 2)))
+    assert off["fixed"] > 1.0                                           # the reflection is back
+    assert off["absorbing"] < 0.25 * off["fixed"], off
+
+
+def test_absorbing_edges_are_refused_on_a_stitched_line():
+    cfg = load_config(CONFIGS / "re330-330.yaml", {"run.moving_window": {}})
+    with pytest.raises(ModelError, match=r"edges.*fixed"):
+        check_solver(cfg, "fast")
+    check_solver(cfg.updated({"run.moving_window.edges": "fixed"}), "fast")
