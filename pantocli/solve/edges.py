@@ -54,6 +54,9 @@ def snap(lo: NDArray[np.int64], hi: NDArray[np.int64], node: NDArray[np.int64], 
     return np.maximum.accumulate(lo).astype(np.int64), np.maximum.accumulate(hi).astype(np.int64)
 
 
+_NONE = np.zeros(3)
+
+
 @dataclass(frozen=True)
 class Cuts:
     """What each cut changes, entry by entry: row, its ELL position and band position (-1: above
@@ -73,38 +76,53 @@ class Cuts:
     dA: NDArray[np.float64]     # (n_e, B)
 
 
-def _entries(system: System, it: Integrator, c: int, keep_after: bool) \
-        -> dict[tuple[int, int], NDArray[np.float64]]:
+class _Elements:
+    """A catenary's wire elements ready for cutting: each element's lowest and highest free
+    unknown, the elements in order of their lowest, and every element's matrices."""
+
+    def __init__(self, system: System, it: Integrator) -> None:
+        e = system.cat.elements
+        run = system.config.run
+        d = e.dofs
+        self.dofs = d
+        self.small = np.where(d >= 0, d, np.iinfo(np.int64).max).min(axis=1)
+        self.big = np.where(d >= 0, d, -1).max(axis=1)
+        self.order = np.argsort(self.small, kind="stable")
+        self.sorted_small = self.small[self.order]
+        self.reach = int(np.max(self.big - self.small, initial=0))
+        self.M = beam.consistent_mass(e.h_m, e.line_density_kg_m)
+        self.K = beam.stiffness(e.h_m, e.EI_Nm2, e.tension_N)
+        self.C = run.rayleigh_mass_1_s * self.M + run.rayleigh_stiffness_s * self.K
+        self.A = it.a0 * self.M + it.w1 * (it.a1 * self.C + self.K)
+        self.z = e.impedance_Ns_m()
+        self.dash = it.w1 * it.a1
+
+    def across(self, c: int) -> NDArray[np.int64]:
+        """The elements with unknowns on both sides of a cut before row c."""
+        i0 = np.searchsorted(self.sorted_small, c - self.reach, side="left")
+        i1 = np.searchsorted(self.sorted_small, c, side="left")
+        el = self.order[i0:i1]
+        return el[self.big[el] >= c]
+
+
+def _entries(els: _Elements, c: int, keep_after: bool) -> dict[tuple[int, int], NDArray[np.float64]]:
     """The changes a cut before row ``c`` makes to the rows kept (``keep_after``: rows c on, the
     window's start; else the rows before c, its end): (row, column) -> [dM, dC, dA]."""
-    e = system.cat.elements
-    run = system.config.run
-    d = e.dofs
-    big = np.where(d >= 0, d, -1).max(axis=1)
-    small = np.where(d >= 0, d, np.iinfo(np.int64).max).min(axis=1)
-    across = np.flatnonzero((small < c) & (big >= c))
     out: dict[tuple[int, int], NDArray[np.float64]] = {}
-    if not len(across):
-        return out
-    h = e.h_m[across]
-    Me = beam.consistent_mass(h, e.line_density_kg_m[across])
-    Ke = beam.stiffness(h, e.EI_Nm2[across], e.tension_N[across])
-    Ce = run.rayleigh_mass_1_s * Me + run.rayleigh_stiffness_s * Ke
-    z = e.impedance_Ns_m()[across]
-    for i, el in enumerate(across):
-        dofs = d[el]
+    for el in els.across(c):
+        dofs = els.dofs[el]
         kept = [a for a in range(4) if dofs[a] >= 0 and (dofs[a] >= c) == keep_after]
         for a in kept:
             for b in kept:
                 v = out.setdefault((int(dofs[a]), int(dofs[b])), np.zeros(3))
-                v[0] -= Me[i, a, b]
-                v[1] -= Ce[i, a, b]
-                v[2] -= it.a0 * Me[i, a, b] + it.w1 * (it.a1 * Ce[i, a, b] + Ke[i, a, b])
+                v[0] -= els.M[el, a, b]
+                v[1] -= els.C[el, a, b]
+                v[2] -= els.A[el, a, b]
         for a in (0, 2):        # the cut wire's end: its height kept, a dashpot on it
             if a in kept:
                 v = out.setdefault((int(dofs[a]), int(dofs[a])), np.zeros(3))
-                v[1] += z[i]
-                v[2] += it.w1 * it.a1 * z[i]
+                v[1] += els.z[el]
+                v[2] += els.dash * els.z[el]
     return out
 
 
@@ -119,8 +137,10 @@ def cuts(lanes: list[System], it: Integrator, cols: NDArray[np.int64], rear: NDA
         key = id(s.cat)
         ids.append(key)
         if key not in per:
-            per[key] = [_entries(s, it, int(c), True) for c in rear] + [_entries(s, it, int(c), False) for c in front]
-    tables = [per[k] for k in ids]
+            els = _Elements(s, it)
+            per[key] = [_entries(els, int(c), True) for c in rear] + [_entries(els, int(c), False) for c in front]
+    tables = [per[k] for k in dict.fromkeys(ids)]
+    lane_table = [list(dict.fromkeys(ids)).index(k) for k in ids]
     n_cut = len(rear) + len(front)
     cuts_at = np.concatenate([rear, front]).astype(np.int64)
     ptr = np.zeros(n_cut + 1, dtype=np.int64)
@@ -147,10 +167,10 @@ def cuts(lanes: list[System], it: Integrator, cols: NDArray[np.int64], rear: NDA
             ells.append(slot)
             moved.append(new)
             bands.append(r - col if 0 <= r - col <= kn.BAND else -1)
-            vals.append(np.stack([t[k].get((r, col), np.zeros(3)) for t in tables], axis=-1))   # (3, B)
+            vals.append(np.stack([t[k].get((r, col), _NONE) for t in tables], axis=-1))   # (3, catenaries)
         ptr[k + 1] = len(rows)
         first[k] = min((r for r, _ in keys), default=0)
-    v = np.stack(vals) if vals else np.zeros((0, 3, len(lanes)))
+    v = np.stack(vals)[:, :, lane_table] if vals else np.zeros((0, 3, len(lanes)))
     return Cuts(ptr=ptr, first=first, row=np.array(rows, dtype=np.int64), ell=np.array(ells, dtype=np.int64),
                 col=np.array(moved, dtype=np.int64), band=np.array(bands, dtype=np.int64),
                 dM=np.ascontiguousarray(v[:, 0]), dC=np.ascontiguousarray(v[:, 1]), dA=np.ascontiguousarray(v[:, 2]))
