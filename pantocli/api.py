@@ -30,7 +30,7 @@ from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError, StudyError
 from pantocli.io.folders import check_target, is_ours, locked, result_folder, write_marker
 from pantocli.io.results import support_uplift_frame, time_history_frame, write_simulation
-from pantocli.simulation import SimulationOutcome, SpeedOutcome
+from pantocli.simulation import SimulationOutcome, SpeedOutcome, window_horizon_m
 from pantocli.simulation import simulate as _simulate
 
 __all__ = ["Simulation", "StepResult", "load_config", "run_study", "simulate"]
@@ -78,6 +78,14 @@ class Simulation:
         """One row per speed and pantograph: every standard's check (EN 50119, EN 50367, wave speed)."""
         return pd.DataFrame([{"speed_km_h": sp.speed_km_h, "pantograph": p.index + 1, **p.checks}
                              for sp in self.outcome.speeds for p in sp.pantographs])
+
+    def window_horizon_m(self, speed_km_h: float | None = None) -> float | None:
+        """With ``run.moving_window``: where the leading pantograph is when the window's ends can
+        first reach the pantographs [m] (up to there the run is the whole line's to round-off, past it
+        approximate: :func:`pantocli.simulation.window_horizon_m`); None without a window."""
+        if self.config.run.moving_window is None:
+            return None
+        return window_horizon_m(self.config, self._speed(speed_km_h).speed_km_h)
 
     def _speed(self, speed_km_h: float | None) -> SpeedOutcome:
         if speed_km_h is None:

@@ -256,8 +256,8 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
             files += simulation_plots(stage)
     if not quiet:
         mw = cfg.run.moving_window
-        solved = (f", solving {mw.behind_m:g} m behind to {mw.ahead_m:g} m ahead of the pantographs (moving window)"
-                  if mw is not None else "")
+        solved = (f", solving {mw.behind_m:g} m behind to {mw.ahead_m:g} m ahead of the pantographs (moving window), "
+                  f"{mw.edges} ends" if mw is not None else "")
         click.echo(f"{cfg.name}: {cfg.catenary.name} / {cfg.pantograph.name}, solver {solver}, "
                    f"window {cfg.run.window_label()}{solved}")
         click.echo(_stats_table(outcome))

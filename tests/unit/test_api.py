@@ -54,6 +54,15 @@ def test_simulate_gives_what_the_command_writes(tmp_path, monkeypatch):
     files = run.write(tmp_path / "written")
     assert {f.name for f in files} >= {"summary.json", "time_history_250kmh.csv"}
     assert all(f.is_file() for f in files)
+    assert run.window_horizon_m(250.0) is None                  # the whole line: no horizon
+    assert summary["speeds"][1]["moving_window_horizon_m"] is None
+
+
+def test_a_windowed_simulation_gives_its_horizon():
+    run = pantocli.simulate(pantocli.load_config(DATA / "tiny.yaml", {
+        "catenary.n_spans": 8, "run.window_spans": [4, 5], "run.moving_window": {"behind_m": 60.0, "ahead_m": 80.0}}))
+    # the fastest wave of the EN 50318 line and 250 km/h: the front end answers first (README, "Long lines")
+    assert 120.0 < run.window_horizon_m() < 140.0
 
 
 def test_run_study_returns_each_step_with_its_tables(tmp_path):
