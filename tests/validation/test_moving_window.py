@@ -1,5 +1,6 @@
 """``run.moving_window``: each step solves only the line from ``behind_m`` behind the last head to
-``ahead_m`` ahead of the first, the rest held at its static state.
+``ahead_m`` ahead of the first, the rest left out (absorbing ends: the wires cut there, each ended
+in a dashpot; fixed ends: the rest held at its static state).
 
 Two kinds of claim, two kinds of test:
 
@@ -7,15 +8,18 @@ Two kinds of claim, two kinds of test:
   the refactorised rows at the window's start (:func:`pantocli.solve.kernels.patch_factor`) are
   exact: the patched factor equals SciPy's factor of the trailing block to round-off, and the
   lanes of a windowed batch equal their single windowed runs to the batch tests' 1e-9.
-- **The approximation.** Leaving the far field out changes the answer; the issue's criterion is
-  the window statistics within 0.1 % of the whole line's, which is the tolerance here. Measured
-  with the defaults (400 m behind the last pantograph, 500 m ahead of the first): every statistic
-  equal to the whole line's within 5e-7 relative in every case below (through an overlap of two
-  tension sections: 3.8e-12 over the overlap, 6.0e-13 in the second section once the window
-  has left the first behind). Shorter windows miss: on
-  the seed line at 305 km/h 100 m ahead gives sigma 6.8 % off, 150 m 0.07 %; on the EN 50318
-  line at 250 km/h 300 m ahead 0.5 % (a statistic), two pantographs 300 m either side 0.7 %;
-  100 - 150 m behind 1 - 30 %.
+- **The approximation.** Leaving the far field out changes the answer once what the run sends
+  out can come back from the window's ends: up to the window's horizon
+  (:func:`pantocli.simulation.window_horizon_m`) the run is the whole line's to round-off, past it
+  approximate (on long runs far off: README, "Long lines"). The issue's criterion is the window
+  statistics within 0.1 % of the whole line's, the tolerance here, over evaluation windows inside
+  the horizon. Measured with the defaults (400 m behind the last pantograph, 500 m ahead of the
+  first): every statistic equal to the whole line's within 5e-7 relative in every case below
+  (through an overlap of two tension sections: 3.8e-12 over the overlap, 6.0e-13 in the second
+  section once the window has left the first behind; both measured with fixed ends). Shorter
+  windows miss: on the seed line at 305 km/h 100 m ahead gives sigma 6.8 % off, 150 m 0.07 %; on
+  the EN 50318 line at 250 km/h 300 m ahead 0.5 % (a statistic), two pantographs 300 m either
+  side 0.7 %; 100 - 150 m behind 1 - 30 %.
 """
 
 from __future__ import annotations
@@ -315,6 +319,9 @@ def test_the_default_window_through_an_overlap(tmp_path):
             assert abs(got[name] - value) <= WITHIN * abs(value) + 1e-12, (a_m, name, got[name], value)
     # the rear edge passed section A's far anchor (850 m) before the second window
     assert 1300.0 - mw.behind_m > 850.0
+    # which lies past the window's horizon (907 m): within 0.1 % here all the same (the waves
+    # coming back from its ends have had some 6 s to build up), not exact
+    assert window_horizon_m(window, v) < 1300.0
 
 
 # the seed line on 40 spans (2 km), the pantograph from 0 to 1700 m (20 s), a window 200 m behind
