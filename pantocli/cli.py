@@ -362,6 +362,16 @@ def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch
         if fast:
             click.echo(f"warning: {', '.join(f'{v:g}' for v in fast)} km/h: at or above 70 % of the contact wire's wave "
                        f"speed ({c * 3.6:.0f} km/h); EN 50119 asks for at most 70 % ({0.7 * c * 3.6:.0f} km/h)", err=True)
+        base = ctx.study.base
+        if base.run.moving_window is not None:
+            from pantocli.simulation import window_horizon_m
+
+            end = max([base.window_m()[1]] + [r.window_m[1] for r in cfg.responses if r.window_m is not None])
+            past = [v for v in speeds if window_horizon_m(base, v) < end]
+            if past:
+                click.echo(f"warning: {', '.join(f'{v:g}' for v in past)} km/h: the moving window's ends can reach the "
+                           f"pantographs before the evaluation ends ({end:g} m): the statistics are approximate there "
+                           "(README, \"Long lines\"; pantocli.simulation.window_horizon_m)", err=True)
     return ctx
 
 

@@ -322,3 +322,16 @@ def test_failed_trials_of_de_on_the_simulator_count(tiny_study, tmp_path, monkey
                                     "--allow-failures"])
     assert res.exit_code == 1 and "every trial run failed" in res.output, res.output
     assert not (tmp_path / "c" / "de" / "optimum.json").exists()
+
+
+def test_a_windowed_study_warns_past_the_horizon(tiny_study, tmp_path):
+    # the tiny line at 8 spans, a short window (60 m behind, 80 m ahead): exact only up to x = 134 m
+    # at 250 km/h, and the base config's evaluation window ends at 300 m
+    cfg = yaml.safe_load((tmp_path / "tiny.yaml").read_text())
+    cfg["catenary"]["n_spans"] = 8
+    cfg["run"].update({"window_spans": [4, 5], "moving_window": {"behind_m": 60.0, "ahead_m": 80.0}})
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(cfg))
+    res = CliRunner().invoke(main, ["plackett-burman", str(tiny_study), "--out", str(tmp_path / "o"), "--jobs", "1"])
+    assert res.exit_code == 0, res.output
+    assert "250 km/h: the moving window's ends can reach the pantographs before the evaluation ends (300 m)" \
+        in res.output
