@@ -190,7 +190,7 @@ def test_the_dropper_columns_on_their_own_rows_are_the_whole_lines():
 def test_windowed_lanes_equal_their_single_runs(tiny_path, edges):
     # eight spans of 60 m with short windows (60 m either side), so that the window's ends move and
     # are refactorised all along; lanes of their own catenaries (per-lane factors; with absorbing
-    # edges the tension variant's dashpots differ too: C per lane)
+    # ends the tension variant's dashpots differ too)
     base = {"catenary.n_spans": 8, "run.window_spans": [4, 5], "run.start_position_m": 60.0,
             "run.moving_window": {"behind_m": 60.0, "ahead_m": 60.0, "edges": edges}}
     variants = [{}, {"catenary.contact_wire.tension_N": 22_000.0}, {"pantograph.masses_kg[0]": 9.0},
