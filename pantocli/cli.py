@@ -269,8 +269,8 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
                 if edge < cfg.window_m()[1]:
                     click.echo(f"warning: {sp.speed_km_h:g} km/h: past x = {edge:.0f} m the moving window's ends can "
                                f"reach the pantographs (the evaluation window ends at {cfg.window_m()[1]:g} m): its "
-                               "statistics are approximate there (README, \"Moving window\"; a longer behind_m / "
-                               "ahead_m or the whole line make them exact)", err=True)
+                               "statistics are approximate there (README, \"Long lines\"; a longer behind_m / "
+                               "ahead_m moves the horizon on, the whole line is exact)", err=True)
         for sp in outcome.speeds:
             for p in sp.pantographs:
                 if p.checks["wave_speed_warning"]:

@@ -10,9 +10,12 @@ equations (their mass, damping and stiffness in the rows on the window's side; t
 then load nothing), and the node each cut wire ends at gets a dashpot ``c = sqrt(T mu)`` on its
 height. For a tensioned string that is the exact non-reflecting end (the force of the string
 beyond, ``T du/dx``, is ``sqrt(T mu) du/dt`` for a wave leaving); a catenary's wires are strings
-to a few per mille (the bending stiffness), coupled by droppers, so the edge absorbs most, not
-all, of what reaches it: how much, and what window that leaves within the 0.1 % criterion, is
-measured against the whole line (tests/validation/test_moving_window.py).
+to a few per mille (the bending stiffness), coupled by droppers and held at supports, so the end
+absorbs much, not all, of what reaches it. Measured against the whole line: the rear end's
+reflection mostly goes (200 m behind: 0.8 N rms off the whole line's contact force against 5.8 N
+with a fixed end); the front end's error stays what it was (what the line ahead would send back
+is lost either way). Neither kind of end makes a window exact past its horizon
+(:func:`pantocli.simulation.window_horizon_m`; README, "Long lines").
 
 Cuts lie between nodes: the window's rows are snapped to whole nodes (its start down, its end up;
 the end also moves in whole :data:`~pantocli.solve.kernels.WINDOW_QUANTUM` rows, as the start
