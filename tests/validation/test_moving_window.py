@@ -352,6 +352,16 @@ def test_a_window_is_exact_up_to_its_horizon_and_absorbing_edges_reflect_less():
         off[edges] = float(np.sqrt(np.mean(d[x > 850.0] ** 2)))
     assert off["fixed"] > 1.0                                           # the reflection is back
     assert off["absorbing"] < 0.25 * off["fixed"], off
+    # the front end alone (200 m ahead, the rear beyond the line's start all through): its horizon
+    # at x = 373 m (the run starts at 50 m; its first waves meet the end after 3.0 s, what it sends
+    # back is at the pantograph 0.8 s later), exact up to there too
+    cfg = base.updated({"run.moving_window": {"behind_m": 3000.0, "ahead_m": 200.0}})
+    horizon = window_horizon_m(cfg, 305.0)
+    assert 365.0 < horizon < 380.0
+    r = simulate_fast(build_system(cfg, 305.0))
+    x, d = r.position_m[:, 0], np.abs(r.contact_force_N[:, 0] - ref)
+    assert np.max(d[x <= horizon]) <= 1e-9 * scale
+    assert np.max(d) > 1.0                                              # and not past it
 
 
 def test_absorbing_edges_are_refused_on_a_stitched_line():
