@@ -1223,6 +1223,7 @@ def move_edges(cat, win, step):
     kr, kf = win.klo[step], win.khi[step]
     cr, cf = win.cur[0], win.cur[1]
     a = -1
+    again = False
     if kf != cf and cf >= 0:
         set_cut(cat, win, cf, False)
         a = win.first[cf]
@@ -1231,10 +1232,16 @@ def move_edges(cat, win, step):
             set_cut(cat, win, cr, False)
         if kr >= 0:
             set_cut(cat, win, kr, True)
+        reach = win.at[0] + win.at[1]           # the rows the last patch wrote (put back now)
         patch_factor(cat.U, cat.dinv, win, win.lo[step])
         win.cur[0] = kr
-    if kf != cf:
-        if kf >= 0:
+        reach = max(reach, win.at[0] + win.at[1])
+        if kf >= 0 and reach > win.first[kf]:
+            # the start's patch ran into the end's rows (a short window): refactorise from there
+            a = win.first[kf] if a < 0 else min(a, win.first[kf])
+            again = True
+    if kf != cf or again:
+        if kf >= 0 and kf != cf:
             set_cut(cat, win, kf, True)
             a = win.first[kf] if a < 0 else min(a, win.first[kf])
         if a >= 0:

@@ -31,9 +31,11 @@ import yaml
 
 from pantocli.config.loader import load_config
 from pantocli.errors import ModelError
+from pantocli.model import beam
 from pantocli.model.system import build_system
 from pantocli.post.statistics import statistics
 from pantocli.simulation import batch_key, check_solver, evaluate, window_horizon_m
+from pantocli.solve import fast as fast_module
 from pantocli.solve import kernels as kn
 from pantocli.solve.common import Integrator, window_rows
 from pantocli.solve.fast import factorise, row_positions_m, simulate_batch, simulate_fast
@@ -369,3 +371,69 @@ def test_absorbing_edges_are_refused_on_a_stitched_line():
     with pytest.raises(ModelError, match=r"edges.*fixed"):
         check_solver(cfg, "fast")
     check_solver(cfg.updated({"run.moving_window.edges": "fixed"}), "fast")
+
+
+def test_an_absorbing_windows_matrices_and_factor_are_the_cut_lines(tiny_path, monkeypatch):
+    """At the end of a run whose window is cut at both ends: the window's A (its band), M and C
+    (their ELL rows) on the rows solved are the whole line's less every wire element across an
+    end, plus a dashpot sqrt(T mu) on each cut wire's last height (assembled here from the elements
+    on their own), and the factor the run has patched and refactorised as its ends moved is that
+    block's LDL^T (NumPy's Cholesky, to 1e-12)."""
+    cfg = load_config(tiny_path, {"catenary.n_spans": 8, "run.window_spans": [3, 4], "run.end_position_m": 300.0,
+                                  "run.moving_window": {"behind_m": 60.0, "ahead_m": 60.0}})
+    system = build_system(cfg, cfg.run.speeds_km_h[0])
+    seen = {}
+    window = fast_module._window
+
+    def spy(*args):
+        seen["win"], seen["cat"] = out = window(*args)
+        return out
+
+    monkeypatch.setattr(fast_module, "_window", spy)
+    simulate_batch([system])
+    win, cat = seen["win"], seen["cat"]
+    lo, hi, n = int(win.lo[-1]), int(win.hi[-1]), system.cat.n
+    assert 0 < lo < hi < n and win.cur[0] >= 0 and win.cur[1] >= 0     # both ends cut
+    it = Integrator.from_run("newmark", 0.0, cfg.run.time_step_s)
+    run = cfg.run
+    M, C = system.cat.M.toarray(), system.cat.C.toarray()
+    A = it.a0 * M + it.w1 * (it.a1 * C + system.cat.K.toarray())
+    el = system.cat.elements
+    for e in range(len(el.h_m)):
+        d = el.dofs[e]
+        for c in (lo, hi):
+            if d[d >= 0].min() < c <= d[d >= 0].max():
+                keep = [a for a in range(4) if d[a] >= 0 and lo <= d[a] < hi]
+                me = beam.consistent_mass(el.h_m[e:e + 1], el.line_density_kg_m[e])[0]
+                ke = beam.stiffness(el.h_m[e:e + 1], el.EI_Nm2[e], el.tension_N[e])[0]
+                ce = run.rayleigh_mass_1_s * me + run.rayleigh_stiffness_s * ke
+                for a in keep:
+                    for b in keep:
+                        M[d[a], d[b]] -= me[a, b]
+                        C[d[a], d[b]] -= ce[a, b]
+                        A[d[a], d[b]] -= it.a0 * me[a, b] + it.w1 * (it.a1 * ce[a, b] + ke[a, b])
+                    if a in (0, 2):
+                        z = np.sqrt(el.tension_N[e] * el.line_density_kg_m[e])
+                        C[d[a], d[a]] += z
+                        A[d[a], d[a]] += it.w1 * it.a1 * z
+    rows = np.arange(lo, hi)
+    band = np.zeros((hi - lo, hi - lo))
+    for k in range(kn.BAND + 1):
+        i = rows[k:]
+        band[i - lo, i - k - lo] = band[i - k - lo, i - lo] = win.Ab[i, k]
+    assert np.max(np.abs(band - A[lo:hi, lo:hi])) <= 1e-12 * np.max(np.abs(A))
+    for values, want in ((cat.Mv, M), (cat.Cv, C)):
+        got = np.zeros((hi - lo, hi - lo))
+        for r in rows:
+            for k in range(cat.cols.shape[1]):
+                j = cat.cols[r, k]
+                if lo <= j < hi and (k == 0 or cat.cols[r, k] != cat.cols[r, k - 1]):
+                    got[r - lo, j - lo] += values[r, k]
+        assert np.max(np.abs(got - want[lo:hi, lo:hi])) <= 1e-12 * np.max(np.abs(want)), values is cat.Cv
+    chol = np.linalg.cholesky(A[lo:hi, lo:hi])
+    diag = np.diag(chol)
+    unit = chol / diag
+    assert np.allclose(cat.dinv[lo:hi], 1.0 / diag**2, rtol=1e-12, atol=0.0)
+    for k in range(1, kn.BAND + 1):
+        i = rows[k:]
+        assert np.max(np.abs(cat.U[i, k] - unit[i - lo, i - k - lo])) <= 1e-12
