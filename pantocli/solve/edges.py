@@ -13,9 +13,8 @@ beyond, ``T du/dx``, is ``sqrt(T mu) du/dt`` for a wave leaving); a catenary's w
 to a few per mille (the bending stiffness), coupled by droppers and held at supports, so the end
 absorbs much, not all, of what reaches it. Measured against the whole line: the rear end's
 reflection mostly goes (200 m behind: 0.8 N rms off the whole line's contact force against 5.8 N
-with a fixed end); the front end's error stays what it was (either what the line ahead would
-send back, lost with either end, or the moving end's own doing: the rows it takes in start at
-rest while the wave that left through it is not; not told apart). Neither kind of end makes a window exact past its horizon
+with a fixed end); the front end's error stays what it was, whatever the end's quantum (what the
+line ahead would send back, lost with either end). Neither kind of end makes a window exact past its horizon
 (:func:`pantocli.simulation.window_horizon_m`; README, "Long lines").
 
 Cuts lie between nodes: the window's rows are snapped to whole nodes (its start down, its end up;
