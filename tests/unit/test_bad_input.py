@@ -536,6 +536,11 @@ CASES.update({
                                     ["run.yaml: run.moving_window", "behind_m: 10 m is too short", "at least 50 m"]),
     "moving_window_unknown_field": Case(_sim(_set("run.moving_window", {"behind": 300.0})),
                                         ["run.yaml: run.moving_window.behind"]),
+    "moving_window_edges_unknown": Case(_sim(_set("run.moving_window", {"edges": "open"})),
+                                        ["run.yaml: run.moving_window.edges:", "'absorbing' or 'fixed'"]),
+    "moving_window_absorbing_on_a_stitched_line": Case(
+        lambda tmp: ["simulate", str(CONFIGS / "re330-330.yaml"), "--set", "run.moving_window={}", "--out", "{out}"],
+        ["run.moving_window.edges", "given 'absorbing' on a stitched line", "'fixed'"]),
     "moving_window_on_the_reference_solver": Case(_sim(_set("run.moving_window", {}), "--solver", "reference"),
                                                   ["run.moving_window", "reference solver solves the whole line"]),
     "moving_window_in_a_reference_study": Case(lambda tmp: (
