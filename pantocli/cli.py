@@ -262,15 +262,14 @@ def simulate(config: str, speeds: tuple[float, ...], sets: tuple[str, ...], solv
                    f"window {cfg.run.window_label()}{solved}")
         click.echo(_stats_table(outcome))
         if mw is not None:
-            from pantocli.simulation import window_horizon_m
+            from pantocli.simulation import speeds_past_window_horizon, window_horizon_m
 
-            for sp in outcome.speeds:
-                edge = window_horizon_m(cfg, sp.speed_km_h)
-                if edge < cfg.window_m()[1]:
-                    click.echo(f"warning: {sp.speed_km_h:g} km/h: past x = {edge:.0f} m the moving window's ends can "
-                               f"reach the pantographs (the evaluation window ends at {cfg.window_m()[1]:g} m): its "
-                               "statistics are approximate there (README, \"Long lines\"; a longer behind_m / "
-                               "ahead_m moves the horizon on, the whole line is exact)", err=True)
+            end = cfg.window_m()[1]
+            for v in speeds_past_window_horizon(cfg, [sp.speed_km_h for sp in outcome.speeds], end):
+                click.echo(f"warning: {v:g} km/h: past x = {window_horizon_m(cfg, v):.0f} m the moving window's ends "
+                           f"can reach the pantographs (the evaluation window ends at {end:g} m): its statistics are "
+                           "approximate there (README, \"Long lines\"; a longer behind_m / ahead_m moves the horizon "
+                           "on, the whole line is exact)", err=True)
         for sp in outcome.speeds:
             for p in sp.pantographs:
                 if p.checks["wave_speed_warning"]:
@@ -364,10 +363,10 @@ def _context(study_name, out_dir, jobs, resume, quiet, backend, scheduler, batch
                        f"speed ({c * 3.6:.0f} km/h); EN 50119 asks for at most 70 % ({0.7 * c * 3.6:.0f} km/h)", err=True)
         base = ctx.study.base
         if base.run.moving_window is not None:
-            from pantocli.simulation import window_horizon_m
+            from pantocli.simulation import speeds_past_window_horizon
 
             end = max([base.window_m()[1]] + [r.window_m[1] for r in cfg.responses if r.window_m is not None])
-            past = [v for v in speeds if window_horizon_m(base, v) < end]
+            past = speeds_past_window_horizon(base, speeds, end)
             if past:
                 click.echo(f"warning: {', '.join(f'{v:g}' for v in past)} km/h: the moving window's ends can reach the "
                            f"pantographs before the evaluation ends ({end:g} m): the statistics are approximate there "

@@ -91,6 +91,12 @@ def _solver(name: str):
     raise ValueError(f"unknown solver '{name}' (allowed: {', '.join(SOLVERS)})")
 
 
+def _sections(config: SimulationConfig) -> list:
+    """The catenary of each tension section (a catenary alone: itself)."""
+    cat = config.catenary
+    return [s.catenary for s in cat.sections] if isinstance(cat, LineConfig) else [cat]
+
+
 def check_solver(config: SimulationConfig, solver: str) -> None:
     """Refuse, before any work, what the chosen solver cannot run: ``run.moving_window`` is the
     fast solver's (in its batched form and, for a stitched catenary, its renumbered-band form)."""
@@ -100,9 +106,7 @@ def check_solver(config: SimulationConfig, solver: str) -> None:
         raise ModelError(f"run.moving_window: the {solver} solver solves the whole line (it is what the fast "
                          "solver's window is checked against); leave moving_window out (null) or use the fast solver",
                          field="run.moving_window")
-    cat = config.catenary
-    parts = [s.catenary for s in cat.sections] if isinstance(cat, LineConfig) else [cat]
-    if config.run.moving_window.edges == "absorbing" and any(c.stitch_wire is not None for c in parts):
+    if config.run.moving_window.edges == "absorbing" and any(c.stitch_wire is not None for c in _sections(config)):
         raise ModelError("run.moving_window.edges: 'absorbing' is the banded line's (a stitched catenary is solved in "
                          "its renumbered-band form, whose window holds the line beyond its ends at the static state); "
                          "given 'absorbing' on a stitched line, allowed here: 'fixed'",
@@ -112,9 +116,8 @@ def check_solver(config: SimulationConfig, solver: str) -> None:
 def fastest_wave_m_s(config: SimulationConfig) -> float:
     """The fastest transverse wave on the line's wires, ``max sqrt(T / mu)`` over the contact,
     messenger and stitch wires of every section, as designed [m/s] (point masses only slow them)."""
-    cat = config.catenary
-    parts = [s.catenary for s in cat.sections] if isinstance(cat, LineConfig) else [cat]
-    wires = [w for c in parts for w in (c.contact_wire, c.messenger_wire, c.stitch_wire) if w is not None]
+    wires = [w for c in _sections(config) for w in (c.contact_wire, c.messenger_wire, c.stitch_wire)
+             if w is not None]
     return max(float(np.sqrt(w.tension_N / w.line_density_kg_m)) for w in wires)
 
 
@@ -147,6 +150,14 @@ def window_horizon_m(config: SimulationConfig, speed_km_h: float) -> float:
     inside = max(0.0, (mw.behind_m - last0) / v)
     t = min(t, max(inside, mw.behind_m / (c + v)) + mw.behind_m / (c - v))
     return x0 + v * t
+
+
+def speeds_past_window_horizon(config: SimulationConfig, speeds_km_h, end_m: float) -> list[float]:
+    """The speeds at which a moving window's horizon (:func:`window_horizon_m`) comes before
+    ``end_m``, where an evaluation ends: their statistics are approximate (none without a window)."""
+    if config.run.moving_window is None:
+        return []
+    return [v for v in speeds_km_h if window_horizon_m(config, v) < end_m]
 
 
 def evaluate(config: SimulationConfig, speed_km_h: float, res: SimulationResult, wall_time_s: float,
