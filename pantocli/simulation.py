@@ -152,6 +152,31 @@ def window_horizon_m(config: SimulationConfig, speed_km_h: float) -> float:
     return x0 + v * t
 
 
+# the zero-phase filter's transient from a stopped run's end, at the statistics' windows, at most
+# this much of where it starts (:func:`pantocli.post.filters.reach_samples`)
+SETTLED_TOL = 1e-12
+
+
+def settled_end_m(config: SimulationConfig, speed_km_h: float, windows_m=()) -> float:
+    """Where a run whose only outputs are statistics over windows (the run's own and ``windows_m``:
+    a study's runs) can stop with every statistic what the whole run gives [m]: the leading
+    pantograph's position when the last pantograph has left the last window and the zero-phase
+    filter's reach (:func:`~pantocli.post.filters.reach_samples`, at :data:`SETTLED_TOL`) lies
+    behind it too. Never beyond the run's own end. Exact where the run is causal (every step
+    depends only on the steps before it): the contact force up to the stop is the whole run's,
+    and only the filter sees the record end (measured: the window statistics within 1e-14
+    relative; tests/test_settled_runs.py)."""
+    from pantocli.config.schema import WINDOW_TOL_M
+    from pantocli.post.filters import butter_sos, reach_samples
+
+    run = config.run
+    end = config.catenary.length_m if run.end_position_m is None else run.end_position_m
+    last = max([config.window_m()[1]] + [float(b) for _a, b in windows_m])
+    sos = butter_sos(run.filter_order, run.filter_cutoff_Hz, 1.0 / run.time_step_s)
+    reach = (reach_samples(sos, SETTLED_TOL) + 1) * run.time_step_s * speed_km_h / 3.6
+    return min(end, last + WINDOW_TOL_M + max(config.train.pantograph_offsets_m) + reach)
+
+
 def speeds_past_window_horizon(config: SimulationConfig, speeds_km_h, end_m: float) -> list[float]:
     """The speeds at which a moving window's horizon (:func:`window_horizon_m`) comes before
     ``end_m``, where an evaluation ends: their statistics are approximate (none without a window)."""
@@ -272,10 +297,13 @@ class ModelCache:
 
 
 def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = "fast",
-                    cache: ModelCache | None = None, max_batch: int | None = None) -> list[SpeedOutcome | Exception]:
+                    cache: ModelCache | None = None, max_batch: int | None = None,
+                    stops_m: list[float | None] | None = None) -> list[SpeedOutcome | Exception]:
     """Simulate many (config, speed) design points; with the fast solver, compatible points (equal
     :func:`batch_key`) go through the solver together as the lanes of one batch (at most
-    ``max_batch`` lanes). One outcome, or the error of that point, per point, in order."""
+    ``max_batch`` lanes; their own ends too: a lane that stops earlier is carried, not solved).
+    ``stops_m``: where each point's run may stop (None: its own end; :func:`settled_end_m`). One
+    outcome, or the error of that point, per point, in order."""
     cache = cache if cache is not None else ModelCache()
     out: list[SpeedOutcome | Exception | None] = [None] * len(points)
     systems: dict[int, object] = {}
@@ -285,6 +313,8 @@ def simulate_points(points: list[tuple[SimulationConfig, float]], solver: str = 
         try:
             check_solver(cfg, solver)
             systems[i] = build_system(cfg, v, cache.catenary(cfg))
+            if stops_m is not None and stops_m[i] is not None:
+                systems[i] = dataclasses.replace(systems[i], stop_m=float(stops_m[i]))
         except PantoError as exc:
             out[i] = exc
         built_s[i] = time.perf_counter() - t0

@@ -52,6 +52,9 @@ class System:
                                        # wire after wire (-1 fixed)
     wire_nodes: NDArray[np.int64]      # (n_wires + 1,) wire w's nodes are wire_nodes[w] .. wire_nodes[w + 1] - 1
     wire_elems: NDArray[np.int64]      # (n_wires + 1,) and its elements wire_elems[w] .. wire_elems[w + 1] - 1
+    # where the leading pantograph stops when that is before the run's own end (a study's run
+    # whose statistics are settled there: :func:`pantocli.simulation.settled_end_m`) [m]
+    stop_m: float | None = None
 
     @property
     def n_cat(self) -> int:

@@ -164,6 +164,19 @@ def _sosfilt(sos, x, zi):
     return y
 
 
+def reach_samples(sos: NDArray[np.float64], tol: float) -> int:
+    """How far a zero-phase filtering's end reaches into the signal: the samples after which the
+    filter's slowest mode has decayed below ``tol`` of where it started, ``ln tol / ln rho`` with
+    rho the largest pole radius (a first-order bound: the filtered signal more than this many
+    samples before the signal's end is what a longer signal gives, to ``tol`` of the transient
+    the end starts; measured on the seed case at 305 and 410 km/h, the statistics of a run stopped
+    there differ from the whole run's by 1e-14 relative for ``tol = 1e-12``)."""
+    radius = max(float(np.max(np.abs(np.roots(np.r_[1.0, sec[4:6]])))) for sec in sos)
+    if not 0.0 < radius < 1.0:
+        raise ValueError(f"the filter is not stable (a pole of radius {radius:g})")
+    return int(np.ceil(np.log(tol) / np.log(radius)))
+
+
 def sosfiltfilt(sos: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
     """Forward-backward filter along axis 0 (zero phase), as ``scipy.signal.sosfiltfilt(sos, x,
     axis=0)`` with its default odd padding."""

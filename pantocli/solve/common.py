@@ -126,9 +126,12 @@ def wire_heights(system: System, x_m: NDArray[np.float64], head_m: NDArray[np.fl
 
 
 def time_grid(system: System) -> NDArray[np.float64]:
-    """Times at which the state is computed: the leading pantograph runs from the start to the end."""
+    """Times at which the state is computed: the leading pantograph runs from the start to the end
+    (or to ``system.stop_m`` where that comes first)."""
     run = system.config.run
     end = system.config.catenary.length_m if run.end_position_m is None else run.end_position_m
+    if system.stop_m is not None:
+        end = min(end, system.stop_m)
     n_steps = math.floor((end - run.start_position_m) / (system.speed_m_s * run.time_step_s) + 1e-9)
     return np.arange(n_steps + 1) * run.time_step_s
 

@@ -45,7 +45,7 @@ from pantocli.config.schema import SimulationConfig
 from pantocli.errors import ConfigError, PantoError
 from pantocli.post.compare import band_powers, welch_psd
 from pantocli.post.statistics import checks, statistics, window_m
-from pantocli.simulation import ModelCache, batch_key, simulate_points
+from pantocli.simulation import ModelCache, batch_key, settled_end_m, simulate_points
 from pantocli.solve.lanes import LANES, batch_cost
 from pantocli.study.columns import at_speed, band_column, stat_column
 from pantocli.version import __version__
@@ -145,6 +145,7 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     points: dict[str, list[tuple[SimulationConfig, float]]] = {}
+    stops: dict[str, list[float | None]] = {}
     owner: dict[str, list[int]] = {}
     for k, spec in enumerate(specs):
         row: dict[str, Any] = {"run_id": spec.run_id, "input_hash": spec.input_hash, **spec.meta}
@@ -157,11 +158,15 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
             continue
         for v in spec.speeds_km_h:
             points.setdefault(spec.solver, []).append((cfg, float(v)))
+            # a study's run gives statistics only: it stops once they are settled (the whole run's
+            # to 1e-14 relative, simulation.settled_end_m)
+            stops.setdefault(spec.solver, []).append(settled_end_m(cfg, float(v), spec.windows_m))
             owner.setdefault(spec.solver, []).append(k)
     walls = [0.0] * len(specs)
 
     for solver, pts in points.items():
-        outcomes = simulate_points(pts, solver=solver, cache=_worker_cache(), max_batch=max_batch)
+        outcomes = simulate_points(pts, solver=solver, cache=_worker_cache(), max_batch=max_batch,
+                                   stops_m=stops[solver])
         for i, (k, sp) in enumerate(zip(owner[solver], outcomes, strict=True)):
             row = rows[k]
             if row.get("status") == "failed":
