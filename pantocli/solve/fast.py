@@ -202,6 +202,49 @@ def _same(lanes: list[System], name: str) -> bool:
     return all(np.array_equal(getattr(s.cat, name), a0) for s in lanes[1:])
 
 
+# the mass form's C, c_M M + c_A A + R, against the assembled C: to this much of C's largest entry
+# (the form's own round-off is some 1e-16 of c_A A's, 300 times C's on the seed line)
+MASS_FORM_TOL = 1e-10
+
+
+def mass_form(lanes: list[System], it: Integrator, G: int, L: int) \
+        -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None:
+    """The right-hand side in mass form (:mod:`pantocli.solve.kernels`, "The right-hand side in
+    mass form"): every lane's ``w1 c_M`` and ``w1 c_A`` (B,), and the entries of ``w1 R`` on the
+    droppers' rows (rows, columns sorted by row; values (nr, B)). Checked, catenary by catenary,
+    against the assembled matrices: None where C is not that combination (then the old form)."""
+    B = G * L
+    w1, a0, a1 = it.w1, it.a0, it.a1
+    cMw, cAw, rho = np.zeros(B), np.zeros(B), np.zeros(B)
+    dm, dc = lanes[0].cat.dropper_m.astype(np.int64), lanes[0].cat.dropper_c.astype(np.int64)
+    checked: set[int] = set()
+    for b in range(B):
+        s = lanes[min(b, len(lanes) - 1)]
+        al, be = s.config.run.rayleigh_mass_1_s, s.config.run.rayleigh_stiffness_s
+        gam, kap = a0 + w1 * a1 * al, w1 * (1.0 + a1 * be)
+        c_M, c_A = al - be * gam / kap, be / kap
+        cMw[b], cAw[b], rho[b] = w1 * c_M, w1 * c_A, w1 * w1 * be * s.cat.dropper_k_N_m / kap
+        key = id(s.cat)
+        if key in checked:
+            continue
+        checked.add(key)
+        cat = s.cat
+        A = it.a0 * cat.M + it.w1 * (it.a1 * cat.C + cat.K)
+        n = cat.n
+        Kd = sp.coo_matrix((np.tile([1.0, -1.0, -1.0, 1.0], len(dm)),
+                            (np.stack([dm, dm, dc, dc], axis=1).ravel(), np.stack([dm, dc, dm, dc], axis=1).ravel())),
+                           shape=(n, n))
+        rest = cat.C - c_M * cat.M - c_A * A + (w1 * be / kap) * cat.dropper_k_N_m * Kd
+        scale = abs(cat.C).max()
+        if abs(rest).max() > MASS_FORM_TOL * scale:
+            return None
+    rows = np.stack([dm, dm, dc, dc], axis=1).ravel()
+    cols = np.stack([dm, dc, dm, dc], axis=1).ravel()
+    sign = np.tile([-1.0, 1.0, 1.0, -1.0], len(dm))
+    order = np.argsort(rows, kind="stable")
+    return (cMw, cAw, rows[order], cols[order], np.ascontiguousarray(sign[order, None] * rho[None, :]))
+
+
 def _check_compatible(systems: list[System]) -> None:
     s0 = systems[0]
     r0 = s0.config.run
@@ -402,7 +445,13 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     dm, dc = cat0.dropper_m.astype(np.int64), cat0.dropper_c.astype(np.int64)
     # a per-lane factor is patched at a moving window's start: the lanes get their own copy
     U_work, dinv_work = (U.copy(), dinv.copy()) if run.moving_window is not None else (U, dinv)
+    # the right-hand side in mass form on the whole line (a window's cuts keep the old form)
+    mf = mass_form(lanes, it, G, L) if run.moving_window is None else None
+    mform = mf is not None
+    if mf is None:
+        mf = (np.zeros(B), np.zeros(B), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, B)))
     cat = kn.Catenary(
+        mform=mform, cMw=mf[0], cAw=mf[1], rrow=mf[2], rcol=mf[3], rval=mf[4],
         U=U_work, dinv=dinv_work, cols=cols, Mv=Mv, Cv=Cv, frow=frow, fval=fval, Zd=Zd, dlo=dlo, dhi=dhi, DZ=DZ,
         e0=np.ascontiguousarray(np.stack([s.cat.dropper_e0_m + u[dm] - u[dc] for s, u in zip(lanes, u_lanes, strict=True)],
                                          axis=-1)),

@@ -43,6 +43,25 @@ so these are the state. From the new displacement u1::
     p  <- a0 u1 + a2 v1 + a3 a1_,  q <- a1 u1 + c4 v1 + c5 a1_
     r  <- -(M a1_ + alpha r) / w1         (HHT only: from the weighted equilibrium)
 
+The right-hand side in mass form
+--------------------------------
+With Rayleigh damping ``C = alpha_R M + beta_R K0`` (``K0``: K without the droppers' ``Kd``) and
+``A = gamma M + kappa K0 + w1 Kd`` (``gamma = a0 + w1 a1 alpha_R``, ``kappa = w1 (1 + a1 beta_R)``),
+C is a combination of M and A and a rest on the droppers' rows::
+
+    C = c_M M + c_A A + R,   c_M = alpha_R - beta_R gamma / kappa,   c_A = beta_R / kappa,
+    R = -(w1 beta_R / kappa) Kd
+
+so ``b = M P + w1 R q + ...`` with ``P = p + w1 c_M q``, and ``u0 = A^-1 b + w1 c_A q``: the
+pass reads M's values only (one multiply-add per entry, not two; C's per-lane values, which a
+catenary variant streamed, are gone). The sweeps leave ``A^-1 b`` in y; ``w1 c_A q`` is added
+where the solution is read: the active sets' few rows and the state update, which reads q there
+anyway (added in the backward sweep instead, the extra stream of q made the sweep 1.2 - 1.5x
+slower). The state carries P in place of p (p = P - w1 c_M q where the update needs it). Used on
+the whole line (``Catenary.mform``, checked against the assembled C when the batch is set up: the
+old form where it does not hold, :func:`pantocli.solve.fast.mass_form`); a moving window's cuts
+change C otherwise than M and A (its dashpots), and keep the old form.
+
 The state in deviation form
 ---------------------------
 The catenary's unknowns are carried as their deviation ``d = u - u_s`` from the static start
@@ -128,7 +147,9 @@ _FM = {"contract"}      # fused multiply-add only; no reassociation
 #   The state is the catenary's deviation from its static start (see "The state in deviation
 #   form" above): f (k,) rows and (k, B) values of the static start's nonlinear force, the only
 #   load; e0 the droppers' static extensions; us (G, n, L) the static start itself.
-Catenary = namedtuple("Catenary", "U dinv cols Mv Cv frow fval Zd dlo dhi DZ e0 kd dm dc sup us")
+#   The mass form (``mform``, see "The right-hand side in mass form" above): cMw, cAw (B,) the lanes'
+#   w1 c_M and w1 c_A; rrow, rcol (nr,) and rval (nr, B) the entries of w1 R, sorted by row.
+Catenary = namedtuple("Catenary", "U dinv cols Mv Cv frow fval Zd dlo dhi DZ e0 kd dm dc sup us mform cMw cAw rrow rcol rval")
 # pantographs, per lane: Mp, Cp, Ainv (n_p, n_p, B); fp (n_p, B); kc (B,)
 Pantographs = namedtuple("Pantographs", "Mp Cp Ainv fp kc")
 # xn (n_nodes,) node positions; elem_dofs (n_el, 4), wire after wire; wn, we (n_wires + 1,) the
@@ -460,7 +481,7 @@ def freeze_rows(w, g, do_update, hht, cat, st, lo0, lo, hi, Kb, cpl):
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
+def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform):
     """One pass over the rows of group g (see the module docstring, stage 4): the state update
     of the rows that moved this step, ``[lo, hi)`` (none after hi has left its static start),
     and the right-hand side of the next step from row lo, swept forward past hi until the swept
@@ -473,7 +494,9 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
     which needs rows i - 5 .. i + 5; writes the forward-swept right-hand side of the next step
     back into ``st.y``. With ``do_update`` False (the first step) the state is taken as it is.
     Rows behind a moving window's start lo are :func:`freeze_rows`' (called first): their
-    coupling into rows lo .. lo + 4 is ``cpl[g]``.
+    coupling into rows lo .. lo + 4 is ``cpl[g]``. With ``mform`` (a literal) the right-hand
+    side is in mass form (module docstring): ``st.p`` holds P, only M's values are read, and the
+    rest ``w1 R q`` is added on its rows.
     """
     a0, a1, a2, a3, c4, c5, dt, gamma, alpha = c
     w1 = 1.0 - alpha
@@ -493,6 +516,12 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
     kf = 0          # the next row of the static start's force (sorted rows)
     while kf < nf and cat.frow[kf] < lo:
         kf += 1
+    nr = cat.rrow.shape[0]
+    kr = 0          # the next entry of the mass form's rest (sorted rows)
+    while kr < nr and cat.rrow[kr] < lo:
+        kr += 1
+    cmw = load(w, cat.cMw, g * L)
+    caw = load(w, cat.cAw, g * L)
     pk = zeros(w)       # the running peak of the rows with a state (lane by lane)
     peak = 0.0
     quiet = 0
@@ -501,16 +530,25 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
     for j in range(lo, cap + BAND):
         if j < hi and do_update:
             oj = o + j * L
-            u1 = load(w, y, oj)          # corrected already (correct_rows)
-            acc = a0 * u1 - load(w, p, oj)
+            q0 = load(w, q, oj)
+            if mform:
+                u1 = load(w, y, oj) + caw * q0      # corrected already (correct_rows); u1 = y + w1 c_A q
+                acc = a0 * u1 - (load(w, p, oj) - cmw * q0)
+            else:
+                u1 = load(w, y, oj)          # corrected already (correct_rows)
+                acc = a0 * u1 - load(w, p, oj)
             if hht:
                 v1 = load(w, st.s, oj) + (dt * gamma) * acc
                 store(st.s, oj, v1 + (dt * (1.0 - gamma)) * acc)
                 store(st.acc, oj, acc)
             else:
-                v1 = a1 * u1 - load(w, q, oj)
-            store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
-            store(q, oj, a1 * u1 + c4 * v1 + c5 * acc)
+                v1 = a1 * u1 - q0
+            q1 = a1 * u1 + c4 * v1 + c5 * acc
+            if mform:
+                store(p, oj, (a0 * u1 + a2 * v1 + a3 * acc) + cmw * q1)
+            else:
+                store(p, oj, a0 * u1 + a2 * v1 + a3 * acc)
+            store(q, oj, q1)
         r = j - BAND
         if r >= lo:
             orr = o + r * L
@@ -522,18 +560,31 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl):
             d1 = zeros(w)
             k = 0
             rk = r * K
-            while k + 1 < K:
-                ca, cb = o + iat(cols, rk + k) * L, o + iat(cols, rk + k + 1) * L
-                m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
-                d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
-                m1 = m1 + at(w, Mv, g, r, k + 1) * load(w, p, cb)
-                d1 = d1 + at(w, Cv, g, r, k + 1) * load(w, q, cb)
-                k += 2
-            if k < K:
-                ca = o + iat(cols, rk + k) * L
-                m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
-                d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
-            b = (m0 + m1) + w1 * (d0 + d1)
+            if mform:
+                while k + 1 < K:
+                    ca, cb = o + iat(cols, rk + k) * L, o + iat(cols, rk + k + 1) * L
+                    m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
+                    m1 = m1 + at(w, Mv, g, r, k + 1) * load(w, p, cb)
+                    k += 2
+                if k < K:
+                    m0 = m0 + at(w, Mv, g, r, k) * load(w, p, o + iat(cols, rk + k) * L)
+                b = m0 + m1
+                while kr < nr and iat(cat.rrow, kr) == r:
+                    b = b + load(w, cat.rval, kr * B + g * L) * load(w, q, o + iat(cat.rcol, kr) * L)
+                    kr += 1
+            else:
+                while k + 1 < K:
+                    ca, cb = o + iat(cols, rk + k) * L, o + iat(cols, rk + k + 1) * L
+                    m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
+                    d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
+                    m1 = m1 + at(w, Mv, g, r, k + 1) * load(w, p, cb)
+                    d1 = d1 + at(w, Cv, g, r, k + 1) * load(w, q, cb)
+                    k += 2
+                if k < K:
+                    ca = o + iat(cols, rk + k) * L
+                    m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
+                    d0 = d0 + at(w, Cv, g, r, k) * load(w, q, ca)
+                b = (m0 + m1) + w1 * (d0 + d1)
             if r < lo + BAND:    # the frozen rows' stiffness coupling
                 b = b - w1 * load(w, cpl, (g * BAND + r - lo) * L)
             while kf < nf and iat(cat.frow, kf) == r:
@@ -949,7 +1000,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
             for k in range(4):
                 ii = gidx[q, k, b]
                 if ii >= 0:
-                    s += gval[q, k, b] * (y[g, ii, ln] + cat.us[g, ii, ln])
+                    s += gval[q, k, b] * (y[g, ii, ln] + cat.cAw[b] * st.q[g, ii, ln] + cat.us[g, ii, ln])
             gu0[q] = s - geo.r[step, q, b]
             for jw in range(nw):
                 j = W[jw]
@@ -967,7 +1018,8 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
                 GG[q, pp] = s
         for jw in range(nw):
             j = W[jw]
-            du0[j] = cat.e0[j, b] + y[g, cat.dm[j], ln] - y[g, cat.dc[j], ln]
+            du0[j] = cat.e0[j, b] + (y[g, cat.dm[j], ln] + cat.cAw[b] * st.q[g, cat.dm[j], ln]) \
+                - (y[g, cat.dc[j], ln] + cat.cAw[b] * st.q[g, cat.dc[j], ln])
         converged = False
         ns = 0
         npc = 0
@@ -1056,7 +1108,7 @@ def active_sets(c, cat, pan, geo, st, cor, rec, step, max_iter, lo, hi):
             if i < 0:
                 rec.sup[step, si, b] = 0.0
                 continue
-            s = y[g, i, ln]
+            s = y[g, i, ln] + cat.cAw[b] * st.q[g, i, ln]
             for jj in range(ns):
                 sj = S[jj]
                 if cat.dlo[sj] <= i < cat.dhi[sj]:
@@ -1305,7 +1357,11 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
     front = hi
     for g in range(G):
         freeze_rows(w, g, False, hht, cat, st, lo1, lo1, hi, win.Kb, win.cpl)
-        front = max(front, update_rhs_forward(w, g, False, hht, c, cat, st, lo1, hi, cap1, win.cpl))
+        if cat.mform:
+            f = update_rhs_forward(w, g, False, hht, c, cat, st, lo1, hi, cap1, win.cpl, True)
+        else:
+            f = update_rhs_forward(w, g, False, hht, c, cat, st, lo1, hi, cap1, win.cpl, False)
+        front = max(front, f)
     pantograph_update_rhs(False, hht, c, pan, st, cor.hpc)
     for step in range(1, n_t):
         lo = win.lo[step]
@@ -1350,10 +1406,14 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
                     freeze_rows(w, g, True, hht, cat, st, lo, lo1, hi, win.Kb, win.cpl)
                 # hht as a literal: the Newmark pass compiled without the HHT terms (fewer values live
                 # across the row loop, fewer of them spilled to the stack)
-                if hht:
-                    f = update_rhs_forward(w, g, True, True, c, cat, st, lo1, hi, cap1, win.cpl)
+                if hht and cat.mform:
+                    f = update_rhs_forward(w, g, True, True, c, cat, st, lo1, hi, cap1, win.cpl, True)
+                elif hht:
+                    f = update_rhs_forward(w, g, True, True, c, cat, st, lo1, hi, cap1, win.cpl, False)
+                elif cat.mform:
+                    f = update_rhs_forward(w, g, True, False, c, cat, st, lo1, hi, cap1, win.cpl, True)
                 else:
-                    f = update_rhs_forward(w, g, True, False, c, cat, st, lo1, hi, cap1, win.cpl)
+                    f = update_rhs_forward(w, g, True, False, c, cat, st, lo1, hi, cap1, win.cpl, False)
                 front = max(front, f)
             t4 = cycles()
             pantograph_update_rhs(True, hht, c, pan, st, cor.hpc)
