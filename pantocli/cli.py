@@ -71,7 +71,8 @@ def entry() -> None:
     """The ``panto`` console script: the click group, plus what a well-behaved Unix tool does
     around it. SIGTERM and SIGHUP end the run like Ctrl-C (the worker processes are stopped,
     nothing half-written is left: result folders are swapped in whole); a closed pipe
-    (``panto ... | head``) ends it quietly."""
+    (``panto ... | head``) ends it quietly. A finished command exits at once
+    (:func:`_quick_exit`)."""
     import signal
 
     def _stop(signum, frame):
@@ -88,6 +89,36 @@ def entry() -> None:
         _stop_workers()
         click.echo("interrupted", err=True)
         sys.exit(130)
+    except SystemExit as exc:       # click ends every command so, its status in the exception
+        _quick_exit(exc.code)
+
+
+def _quick_exit(code) -> None:
+    """Exit with ``code`` (as ``sys.exit`` takes it) without the interpreter's teardown: the
+    workers are stopped (they would idle out), the exit handlers run (joblib's and loky's clean-up
+    of their temporary folders and semaphores, logging's flush), the output streams are flushed,
+    and the process ends. Every result file is closed and in place by then (written to a temporary
+    file and renamed). What this skips, waiting for the worker pool's thread to wind the workers
+    down and freeing every module, took some 0.6 s after ``panto study paper`` (measured: 0.91x
+    its wall time, 6 pairs)."""
+    import atexit
+    import os
+
+    if code is None:
+        status = 0
+    elif isinstance(code, int):
+        status = code
+    else:                           # sys.exit("message"): the message on stderr, status 1
+        click.echo(str(code), err=True)
+        status = 1
+    _stop_workers()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, OSError, ValueError):
+            pass
+    os._exit(status & 0xFF)
 
 
 def _stop_workers() -> None:

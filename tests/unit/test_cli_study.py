@@ -335,3 +335,22 @@ def test_a_windowed_study_warns_past_the_horizon(tiny_study, tmp_path):
     assert res.exit_code == 0, res.output
     assert "250 km/h: the moving window's ends can reach the pantographs before the evaluation ends (300 m)" \
         in res.output
+
+
+def test_the_console_script_exits_at_once_with_the_commands_status_and_cleans_up(tiny_study, tmp_path):
+    """``panto`` ends a finished command without the interpreter's teardown (cli._quick_exit): the
+    status is the command's, its output is complete, and the worker pool's clean-up has run (a
+    pool left to the resource tracker warns of leaked folders or semaphores on stderr)."""
+    panto = Path(sys.executable).with_name("panto")
+    if not panto.is_file():
+        pytest.skip("the console script is not installed beside this interpreter")
+    out = tmp_path / "out"
+    res = subprocess.run([str(panto), "study", str(tiny_study), "--steps", "screening", "--out", str(out), "--jobs", "2"],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert "study tiny-study: 1 step(s)" in res.stdout
+    assert (out / "screening" / "effects.csv").is_file()
+    assert "leaked" not in res.stderr and "Traceback" not in res.stderr, res.stderr
+    bad = subprocess.run([str(panto), "simulate", str(tmp_path / "none.yaml")], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2
+    assert "no such run file" in bad.stderr
