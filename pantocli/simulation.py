@@ -165,7 +165,7 @@ def settled_end_m(config: SimulationConfig, speed_km_h: float, windows_m=()) -> 
     behind it too. Never beyond the run's own end. Exact where the run is causal (every step
     depends only on the steps before it): the contact force up to the stop is the whole run's,
     and only the filter sees the record end (measured: the window statistics within 1e-14
-    relative; tests/test_settled_runs.py)."""
+    relative; tests/validation/test_settled_runs.py)."""
     from pantocli.config.schema import WINDOW_TOL_M
     from pantocli.post.filters import butter_sos, reach_samples
 

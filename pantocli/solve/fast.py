@@ -217,6 +217,10 @@ def mass_form(lanes: list[System], it: Integrator, G: int, L: int) \
     w1, a0, a1 = it.w1, it.a0, it.a1
     cMw, cAw, rho = np.zeros(B), np.zeros(B), np.zeros(B)
     dm, dc = lanes[0].cat.dropper_m.astype(np.int64), lanes[0].cat.dropper_c.astype(np.int64)
+    # each dropper's entries of Kd / kd (rows, columns): [1, -1; -1, 1] on its messenger and contact unknowns
+    rows = np.stack([dm, dm, dc, dc], axis=1).ravel()
+    cols = np.stack([dm, dc, dm, dc], axis=1).ravel()
+    unit = np.tile([1.0, -1.0, -1.0, 1.0], len(dm))
     checked: set[int] = set()
     for b in range(B):
         s = lanes[min(b, len(lanes) - 1)]
@@ -230,19 +234,13 @@ def mass_form(lanes: list[System], it: Integrator, G: int, L: int) \
         checked.add(key)
         cat = s.cat
         A = it.a0 * cat.M + it.w1 * (it.a1 * cat.C + cat.K)
-        n = cat.n
-        Kd = sp.coo_matrix((np.tile([1.0, -1.0, -1.0, 1.0], len(dm)),
-                            (np.stack([dm, dm, dc, dc], axis=1).ravel(), np.stack([dm, dc, dm, dc], axis=1).ravel())),
-                           shape=(n, n))
-        rest = cat.C - c_M * cat.M - c_A * A + (w1 * be / kap) * cat.dropper_k_N_m * Kd
+        Kd = cat.dropper_k_N_m * sp.coo_matrix((unit, (rows, cols)), shape=(cat.n, cat.n))
+        rest = cat.C - c_M * cat.M - c_A * A + (w1 * be / kap) * Kd
         scale = abs(cat.C).max()
         if abs(rest).max() > MASS_FORM_TOL * scale:
             return None
-    rows = np.stack([dm, dm, dc, dc], axis=1).ravel()
-    cols = np.stack([dm, dc, dm, dc], axis=1).ravel()
-    sign = np.tile([-1.0, 1.0, 1.0, -1.0], len(dm))
-    order = np.argsort(rows, kind="stable")
-    return (cMw, cAw, rows[order], cols[order], np.ascontiguousarray(sign[order, None] * rho[None, :]))
+    order = np.argsort(rows, kind="stable")      # w1 R = -(w1^2 beta_R / kappa) Kd
+    return (cMw, cAw, rows[order], cols[order], np.ascontiguousarray(-unit[order, None] * rho[None, :]))
 
 
 def _check_compatible(systems: list[System]) -> None:
