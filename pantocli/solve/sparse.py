@@ -322,7 +322,10 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
     w1 = 1.0 - alpha
     n, nd = u.shape[0], dm.shape[0]
     n_t, nc = gi.shape[0], gi.shape[1]
-    pv, qv, b, u0, un = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    # zeros, not np.empty: on a windowed stitched line some entries of b, u0 or un outside the rows
+    # solved are read before any step writes them (seen: a NaN there when the allocator handed back
+    # used memory, which failed the stitched-overlap window test once in a while)
+    pv, qv, b, u0, un = np.empty(n), np.empty(n), np.zeros(n), np.zeros(n), np.zeros(n)
     y = np.zeros(n + 2 * W)
     Zc = np.zeros((nc, n))
     zlo, zhi = np.zeros(nc, dtype=np.int64), np.zeros(nc, dtype=np.int64)     # each column's rows (renumbered)
