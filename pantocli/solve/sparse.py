@@ -197,9 +197,15 @@ def _geometry(xn, elem_dofs, wire_nodes, wire_elems, heads, n_wires, cpan, x):
 
 @njit(cache=True)
 def _g_dot(gi, gv, st, q, x):
+    """A contact's gap row times ``x``. The row's unused slots (weight zero, index 0) are skipped,
+    not multiplied: their index is row 0, which a moving window has left behind, so ``x`` there
+    may hold anything (traced: the only entries of ``u0`` and ``un`` outside the rows solved that
+    the loop reads)."""
     s = 0.0
     for k in range(5):
-        s += gv[st, q, k] * x[gi[st, q, k]]
+        w = gv[st, q, k]
+        if w != 0.0:
+            s += w * x[gi[st, q, k]]
     return s
 
 
@@ -322,9 +328,8 @@ def _loop(c, Lr, Lc, dinv, perm, iperm, Ab, win_lo, win_hi, ncat, cols, Mv, Cv, 
     w1 = 1.0 - alpha
     n, nd = u.shape[0], dm.shape[0]
     n_t, nc = gi.shape[0], gi.shape[1]
-    # zeros, not np.empty: on a windowed stitched line some entries of b, u0 or un outside the rows
-    # solved are read before any step writes them (seen: a NaN there when the allocator handed back
-    # used memory, which failed the stitched-overlap window test once in a while)
+    # zeros, not np.empty, for the rows outside those solved (never read: _g_dot skips the gap
+    # rows' unused slots, which pointed at row 0 behind the window and read a NaN once in a while)
     pv, qv, b, u0, un = np.empty(n), np.empty(n), np.zeros(n), np.zeros(n), np.zeros(n)
     y = np.zeros(n + 2 * W)
     Zc = np.zeros((nc, n))

@@ -263,3 +263,18 @@ def test_a_stitched_overlap_runs_in_the_renumbered_band_form(tmp_path):
     assert np.any((ref.wire_force_N[:, 0, :] > 0).all(axis=1))          # both wires touched
     scale = np.abs(ref.contact_force_N).max()
     assert np.abs(fast.wire_force_N - ref.wire_force_N).max() <= 1e-6 * scale
+
+
+def test_a_gap_rows_unused_slots_read_nothing():
+    """The renumbered-band loop's gap rows have five slots; the unused ones (weight zero, index 0)
+    point at row 0, which a moving window leaves behind with whatever the loop's work vectors
+    hold there. They are skipped, so a NaN there does not reach the contact (it did: the
+    stitched-overlap window test failed once in a while when the allocator handed back used
+    memory)."""
+    from pantocli.solve.sparse import _g_dot
+
+    gi = np.array([[[5, 0, 6, 7, 0]]], dtype=np.int64)
+    gv = np.array([[[1.0, 0.0, -0.5, 0.25, 0.0]]])
+    x = np.arange(10.0)
+    x[0] = np.nan
+    assert _g_dot(gi, gv, 0, 0, x) == 5.0 - 3.0 + 1.75
