@@ -9,6 +9,7 @@ pandas' study stack, matplotlib, SALib, pymoo or Dask (`benchmarks/bench_startup
 from __future__ import annotations
 
 import functools
+import os
 import sys
 from pathlib import Path
 
@@ -428,6 +429,15 @@ def _finish(ctx, allow_failures: bool) -> None:
             sys.exit(1)
 
 
+def _start_workers(jobs, backend) -> None:
+    """A study command's local workers, started now in the background, beside this process's
+    loading of the study (:mod:`pantocli.study.workers`)."""
+    if backend == "loky":
+        from pantocli.study.workers import start_workers
+
+        start_workers(jobs or os.cpu_count() or 1)
+
+
 def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_failures, backend, scheduler,
                  batch=None, smoke=False, **step_kw):
     from pantocli.steps.registry import run_step, step_type
@@ -453,6 +463,7 @@ def _single_step(kind: str, study_name, out_dir, jobs, resume, quiet, allow_fail
 @_handle_errors
 def plackett_burman_cmd(study, **kw):
     """Screening: the study's Plackett-Burman design, its runs and the ranked main effects."""
+    _start_workers(kw["jobs"], kw["backend"])
     _single_step("plackett-burman", study, **kw)
 
 
@@ -462,6 +473,7 @@ def plackett_burman_cmd(study, **kw):
 @_handle_errors
 def ccd_cmd(study, **kw):
     """The study's central composite design and its runs."""
+    _start_workers(kw["jobs"], kw["backend"])
     _single_step("ccd", study, **kw)
 
 
@@ -548,6 +560,7 @@ def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow
     """Run studies/NAME.yaml (or a path) end to end, each step in its own subfolder."""
     import time
 
+    _start_workers(jobs, backend)
     from pantocli.errors import ConfigError
     from pantocli.steps.registry import run_step
 

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import stats
+from scipy import special
 
 
 def term_names(factors: list[str]) -> list[str]:
@@ -125,15 +125,17 @@ def fit(response: str, factors: list[str], x_physical: NDArray[np.float64], y: N
     msr = ssr / df_r
     mse = sse / df_e if df_e > 0 else float("nan")
     f0 = msr / mse if df_e > 0 and mse > 0 else float("inf") if df_e > 0 else float("nan")
-    f_crit = float(stats.f.ppf(0.99, df_r, df_e)) if df_e > 0 else float("nan")
-    p_val = float(stats.f.sf(f0, df_r, df_e)) if df_e > 0 and np.isfinite(f0) else (0.0 if df_e > 0 else float("nan"))
+    # the F and t distributions' quantile and tails by the functions scipy.stats.f and .t call
+    # (special.fdtri, fdtrc, stdtr), without importing scipy.stats (0.4 s) with every study
+    f_crit = float(special.fdtri(df_r, df_e, 0.99)) if df_e > 0 else float("nan")
+    p_val = float(special.fdtrc(df_r, df_e, f0)) if df_e > 0 and np.isfinite(f0) else (0.0 if df_e > 0 else float("nan"))
     h = np.einsum("ij,jk,ik->i", X, XtX_inv, X)
     with np.errstate(divide="ignore", invalid="ignore"):
         press = float(np.sum((resid / (1 - h)) ** 2)) if np.all(h < 1 - 1e-12) else float("nan")
     se = np.sqrt(np.diag(XtX_inv) * mse) if df_e > 0 else np.full(p, np.nan)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = beta / se
-    p_t = 2 * stats.t.sf(np.abs(t), df_e) if df_e > 0 else np.full(p, np.nan)
+    p_t = 2 * special.stdtr(df_e, -np.abs(t)) if df_e > 0 else np.full(p, np.nan)
     r2 = 1 - sse / sst if sst > 0 else float("nan")
     r2_adj = 1 - (sse / df_e) / (sst / df_t) if df_e > 0 and sst > 0 else float("nan")
     r2_pred = 1 - press / sst if sst > 0 and np.isfinite(press) else float("nan")

@@ -48,6 +48,7 @@ from pantocli.post.statistics import checks, statistics, window_m
 from pantocli.simulation import ModelCache, batch_key, settled_end_m, simulate_points
 from pantocli.solve.lanes import LANES, batch_cost
 from pantocli.study.columns import at_speed, band_column, stat_column
+from pantocli.study.workers import LOKY, wait_for_workers
 from pantocli.version import __version__
 
 # dask.distributed is an optional dependency (the --backend dask extra): imported where it is used
@@ -347,7 +348,8 @@ class Runner:
     def _local_batches(self, batches: list[list[RunSpec]]) -> Iterable[list[dict[str, Any]]]:
         """Batches on local worker processes (loky); each worker exits when the study is gone."""
 
-        with joblib.parallel_config(backend="loky", inner_max_num_threads=1):
+        wait_for_workers()
+        with joblib.parallel_config(**LOKY):
             if self.n_jobs == 1:
                 yield from (execute_many(b, self.batch) for b in batches)
                 return
@@ -466,5 +468,6 @@ class Runner:
                 return client.gather(client.map(fn, items, pure=False))
         if self.n_jobs == 1:
             return [fn(x) for x in items]
-        with joblib.parallel_config(backend="loky", inner_max_num_threads=1):
+        wait_for_workers()
+        with joblib.parallel_config(**LOKY):
             return list(Parallel(n_jobs=self.n_jobs)(delayed(fn)(x) for x in items))

@@ -24,12 +24,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
-from scipy import stats
+from scipy import special
 
 from pantocli.post.statistics import EN50119_MAX_N
 from pantocli.study.columns import stat_column
 
-NORMAL_CUT = (float(stats.norm.cdf(-4.0)), float(stats.norm.cdf(4.0)))
+# the normal distribution's cdf and its inverse as scipy.stats.norm computes them (special.ndtr,
+# ndtri), without importing scipy.stats (0.4 s) with every study
+NORMAL_CUT = (float(special.ndtr(-4.0)), float(special.ndtr(4.0)))
 
 
 def draw(center: dict[str, float], tolerances: list[Any], n: int, method: str, seed: int) -> pd.DataFrame:
@@ -38,14 +40,16 @@ def draw(center: dict[str, float], tolerances: list[Any], n: int, method: str, s
     if d == 0:
         return pd.DataFrame({k: np.full(n, float(v)) for k, v in center.items()}, index=range(n))
     if method == "latin-hypercube":
-        u = stats.qmc.LatinHypercube(d=d, seed=seed).random(n)
+        from scipy.stats import qmc  # deferred: scipy.stats costs 0.4 s to import
+
+        u = qmc.LatinHypercube(d=d, seed=seed).random(n)
     else:
         u = np.random.default_rng(seed).random((n, d))
     cols = {k: np.full(n, float(v)) for k, v in center.items()}
     for j, t in enumerate(tolerances):
         x0 = center[t.factor]
         if t.normal is not None:
-            z = stats.norm.ppf(np.clip(u[:, j], NORMAL_CUT[0], NORMAL_CUT[1]))    # cut at +/- 4 sd
+            z = special.ndtri(np.clip(u[:, j], NORMAL_CUT[0], NORMAL_CUT[1]))    # cut at +/- 4 sd
             cols[t.factor] = x0 * (1.0 + t.normal.sd_percent / 100.0 * z)
         else:
             cols[t.factor] = x0 * (1.0 + t.uniform.percent / 100.0 * (2.0 * u[:, j] - 1.0))
