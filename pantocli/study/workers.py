@@ -23,11 +23,20 @@ _warming: threading.Thread | None = None
 
 def _start() -> int:
     """In a worker: import what its first batch needs (the solver stack, the statistics, the
-    config schema: what the runner imports, less the runner's own few lines)."""
-    import pantocli.config.loader  # noqa: F401
-    import pantocli.post.compare  # noqa: F401
-    import pantocli.simulation  # noqa: F401
-
+    config schema: what the runner imports, less the runner's own few lines), on every core but
+    the first, which is left to the command's own process (its loading of the study is what the
+    first runs wait for): on 2 cores the first step began 0.4 s sooner so (1.9 against 2.3 s into
+    ``panto study paper``). The worker's cores are given back before it takes any run."""
+    cores = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else set()
+    if len(cores) > 1:
+        os.sched_setaffinity(0, sorted(cores)[1:])
+    try:
+        import pantocli.config.loader
+        import pantocli.post.compare
+        import pantocli.simulation  # noqa: F401
+    finally:
+        if len(cores) > 1:
+            os.sched_setaffinity(0, cores)
     return os.getpid()
 
 

@@ -25,6 +25,9 @@ def test_the_runs_go_to_the_workers_started_ahead(monkeypatch):
     assert len(started) == 2 and os.getpid() not in started
     used = set(Runner(jobs=2).map(_pid, range(8)))
     assert used <= started, (used, started)
+    # the workers started on all cores but the first and gave them back before any run
+    for pid in started:
+        assert os.sched_getaffinity(pid) == os.sched_getaffinity(0)
 
 
 def test_one_job_starts_nothing(monkeypatch):
