@@ -560,14 +560,23 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
             d1 = zeros(w)
             k = 0
             rk = r * K
+            # K == 5 (every line built node by node: five entries a row) written out: the single
+            # run's pass 0.89x (the loop over k and its tail cost as much as the products there)
             if mform:
-                while k + 1 < K:
-                    ca, cb = o + iat(cols, rk + k) * L, o + iat(cols, rk + k + 1) * L
-                    m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
-                    m1 = m1 + at(w, Mv, g, r, k + 1) * load(w, p, cb)
-                    k += 2
-                if k < K:
-                    m0 = m0 + at(w, Mv, g, r, k) * load(w, p, o + iat(cols, rk + k) * L)
+                if K == 5:
+                    m0 = at(w, Mv, g, r, 0) * load(w, p, o + iat(cols, rk) * L)
+                    m1 = at(w, Mv, g, r, 1) * load(w, p, o + iat(cols, rk + 1) * L)
+                    m0 = m0 + at(w, Mv, g, r, 2) * load(w, p, o + iat(cols, rk + 2) * L)
+                    m1 = m1 + at(w, Mv, g, r, 3) * load(w, p, o + iat(cols, rk + 3) * L)
+                    m0 = m0 + at(w, Mv, g, r, 4) * load(w, p, o + iat(cols, rk + 4) * L)
+                else:
+                    while k + 1 < K:
+                        ca, cb = o + iat(cols, rk + k) * L, o + iat(cols, rk + k + 1) * L
+                        m0 = m0 + at(w, Mv, g, r, k) * load(w, p, ca)
+                        m1 = m1 + at(w, Mv, g, r, k + 1) * load(w, p, cb)
+                        k += 2
+                    if k < K:
+                        m0 = m0 + at(w, Mv, g, r, k) * load(w, p, o + iat(cols, rk + k) * L)
                 b = m0 + m1
                 while kr < nr and iat(cat.rrow, kr) == r:
                     b = b + load(w, cat.rval, kr * B + g * L) * load(w, q, o + iat(cat.rcol, kr) * L)
