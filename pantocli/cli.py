@@ -73,14 +73,20 @@ def entry() -> None:
     around it. SIGTERM and SIGHUP end the run like Ctrl-C (the worker processes are stopped,
     nothing half-written is left: result folders are swapped in whole); a closed pipe
     (``panto ... | head``) ends it quietly. A finished command exits at once
-    (:func:`_quick_exit`)."""
+    (:func:`_quick_exit`); one a signal ended exits with the shell's status for it, 128 + the
+    signal (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP)."""
     import signal
 
+    stopped_by: list[int] = []      # the signal that ended the command, if one did
+
     def _stop(signum, frame):
+        stopped_by.append(signum)
         raise KeyboardInterrupt
 
     for sig in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, _stop)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:     # (an ignored SIGINT stays ignored)
+        signal.signal(signal.SIGINT, _stop)
     try:
         main()
     except BrokenPipeError:
@@ -89,9 +95,12 @@ def entry() -> None:
     except KeyboardInterrupt:
         _stop_workers()
         click.echo("interrupted", err=True)
-        sys.exit(130)
+        sys.exit(128 + (stopped_by[0] if stopped_by else signal.SIGINT))
     except SystemExit as exc:       # click ends every command so, its status in the exception
-        _quick_exit(exc.code)
+        # a command a signal ended (click printed "Aborted!" and gave 1): the shell's status for
+        # it, 128 + the signal (130 Ctrl-C, 143 SIGTERM), so that a CI job or a script can tell a
+        # cancelled study from a failed one
+        _quick_exit(128 + stopped_by[0] if stopped_by else exc.code)
 
 
 def _quick_exit(code) -> None:

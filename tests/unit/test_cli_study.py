@@ -354,3 +354,22 @@ def test_the_console_script_exits_at_once_with_the_commands_status_and_cleans_up
     bad = subprocess.run([str(panto), "simulate", str(tmp_path / "none.yaml")], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2
     assert "no such run file" in bad.stderr
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_study_a_signal_ends_exits_with_the_shells_status_for_it(sig, tmp_path):
+    """SIGTERM (a CI job cancelled) and Ctrl-C end a study with 128 + the signal, as a shell
+    reports a process the signal killed, not with a failure's 1 (click's "Aborted!"): a script
+    or a CI system can tell a cancelled study from a failed one. The workers are stopped."""
+    panto = Path(sys.executable).with_name("panto")
+    if not panto.is_file():
+        pytest.skip("the console script is not installed beside this interpreter")
+    proc = subprocess.Popen([str(panto), "study", "paper", "--out", str(tmp_path / "out"), "--jobs", "2"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    for line in proc.stderr:          # the first step has begun: its runs are under way
+        if line.startswith("step screening"):
+            break
+    proc.send_signal(sig)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 128 + sig, err
+    assert "Aborted!" in err and "Traceback" not in err and "leaked" not in err, err
