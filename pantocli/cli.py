@@ -919,5 +919,5 @@ def receptance_cmd(config, fmax, points, measured, fit, bounds, seed, out_dir):
     click.echo(f"wrote receptance.csv, receptance.json and the plot to {out}/")
 
 
-if __name__ == "__main__":  # pragma: no cover
-    main()
+if __name__ == "__main__":  # pragma: no cover  (python -m pantocli.cli: the console script's behaviour)
+    entry()
