@@ -48,7 +48,7 @@ from pantocli.post.statistics import checks, statistics, window_m
 from pantocli.simulation import ModelCache, batch_key, settled_end_m, simulate_points
 from pantocli.solve.lanes import LANES, batch_cost
 from pantocli.study.columns import at_speed, band_column, stat_column
-from pantocli.study.workers import LOKY, wait_for_workers
+from pantocli.study.workers import LOKY, Task, task_begins, wait_for_workers
 from pantocli.version import __version__
 
 # dask.distributed is an optional dependency (the --backend dask extra): imported where it is used
@@ -140,6 +140,7 @@ def execute_many(specs: list[RunSpec], max_batch: int | None = None, parent_pid:
     mesh and time step (at any speeds) go through the fast solver as the lanes of one batch (at most
     ``max_batch`` lanes; 1: one run at a time); a failed lane fails its row only."""
 
+    task_begins()
     if parent_pid is not None:
         _watch_parent(parent_pid)
 
@@ -470,4 +471,4 @@ class Runner:
             return [fn(x) for x in items]
         wait_for_workers()
         with joblib.parallel_config(**LOKY):
-            return list(Parallel(n_jobs=self.n_jobs)(delayed(fn)(x) for x in items))
+            return list(Parallel(n_jobs=self.n_jobs)(delayed(Task(fn))(x) for x in items))

@@ -19,6 +19,44 @@ import threading
 LOKY = {"backend": "loky", "inner_max_num_threads": 1}   # every local Parallel call's configuration
 
 _warming: threading.Thread | None = None
+_leak_check: bool | None = None     # in a worker started ahead: loky's leak check, held off until its first run
+
+
+def _hold_leak_reference() -> None:
+    """In a worker, during its start: keep loky from taking its memory reference now. loky checks
+    its workers for leaks against their memory after their first task (a worker grown 300 MB
+    past it is replaced, with a warning, when more work is queued); after the start (imports
+    only) that reference is too low: a first batch that compiles the solver on a new machine, or
+    builds a long line, grows past it, and the worker would be replaced, its catenaries and
+    factorisations lost (seen in CI, and reproduced). Held off, the reference is taken after the
+    first run, as without a start ahead (:func:`task_begins`)."""
+    global _leak_check
+    from joblib.externals.loky import process_executor as pe
+
+    if _leak_check is None and isinstance(getattr(pe, "_USE_PSUTIL", None), bool):
+        _leak_check = pe._USE_PSUTIL
+        pe._USE_PSUTIL = False
+
+
+def task_begins() -> None:
+    """In a worker, as a task begins: loky's leak check as loky set it, once a start ahead is over."""
+    global _leak_check
+    if _leak_check is not None:
+        from joblib.externals.loky import process_executor as pe
+
+        pe._USE_PSUTIL = _leak_check
+        _leak_check = None
+
+
+class Task:
+    """``fn`` run in a worker after :func:`task_begins` (a map's function, picklable)."""
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def __call__(self, x):
+        task_begins()
+        return self.fn(x)
 
 
 def _start() -> int:
@@ -27,6 +65,7 @@ def _start() -> int:
     the first, which is left to the command's own process (its loading of the study is what the
     first runs wait for): on 2 cores the first step began 0.4 s sooner so (1.9 against 2.3 s into
     ``panto study paper``). The worker's cores are given back before it takes any run."""
+    _hold_leak_reference()
     cores = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else set()
     if len(cores) > 1:
         os.sched_setaffinity(0, sorted(cores)[1:])
