@@ -116,6 +116,22 @@ Stages of a step
    corrections' per-row checks of every column (a fifth of the pass) moved out of it, and why
    the shared arrays are read through raw-pointer loads (:func:`pantocli.solve.simd.bload`).
 
+Rows of a line built node by node
+---------------------------------
+With the unknowns numbered node by node, ``[w_c, t_c, w_m, t_m]`` (contact and messenger wire,
+height and slope), an even row (a height) is coupled to nothing five rows back: ``A[i, i - 5]`` is
+zero for even i, so the factor's ``L[i, i - 5]`` is too (Cholesky keeps A's envelope; a moving
+window's refactorised rows and its cuts only change entries that are there). And M's rows have
+five entries at fixed offsets, ``(-4, -3, 0, 4, 5)`` on an even row and ``(-5, -4, 0, 3, 4)`` on an
+odd one (a height's and a slope's consistent mass with their own node's other unknown cancel on
+elements of equal length). Both are checked on the arrays when a batch is set up
+(:func:`pantocli.solve.fast.regular_rows`, ``Catenary.par``), never assumed: where they hold, the
+fused pass and the backward sweep leave out the zero entry (a fifth of what a sweep reads at
+those rows, the loads and the multiply-add) and the pass reads M's columns from the pattern, not
+from the ELL indices. The results are the same to the bit: a dropped term was an exact zero,
+and the one expression whose rounding would otherwise change with it is written as the fused
+multiply-add the longer one compiled to (:func:`pantocli.solve.simd.fnmadd`).
+
 Lanes: every lane array has shape (G, rows, L): G groups of L lanes (L = 1, 4 or 8, one
 ``Lanes(L)`` vector, :mod:`pantocli.solve.simd`); a row of a group is contiguous. Catenary data
 is either shared by all lanes (arrays without the G and L axes: one factorisation, broadcast) or
@@ -132,7 +148,7 @@ from numba import njit
 from numba.extending import overload
 
 from pantocli.model.contact import contact_geometry
-from pantocli.solve.simd import absmax, absmin, bload, cycles, iat, load, maxabs, splat, store, zeros
+from pantocli.solve.simd import absmax, absmin, bload, cycles, fnmadd, iat, load, maxabs, splat, store, zeros
 
 _FM = {"contract"}      # fused multiply-add only; no reassociation
 
@@ -149,7 +165,12 @@ _FM = {"contract"}      # fused multiply-add only; no reassociation
 #   load; e0 the droppers' static extensions; us (G, n, L) the static start itself.
 #   The mass form (``mform``, see "The right-hand side in mass form" above): cMw, cAw (B,) the lanes'
 #   w1 c_M and w1 c_A; rrow, rcol (nr,) and rval (nr, B) the entries of w1 R, sorted by row.
-Catenary = namedtuple("Catenary", "U dinv cols Mv Cv frow fval Zd dlo dhi DZ e0 kd dm dc sup us mform cMw cAw rrow rcol rval")
+#   par (2 + 2 m,): what the sweeps and the pass may take from a line built node by node (see "Rows
+#   of a line built node by node" above): par[0] 1 where every even row's fifth factor entry is
+#   zero (every lane's, every row's), par[1] = m runs [par[2 + 2 k], par[3 + 2 k]) of rows, sorted,
+#   whose ELL columns are the regular pattern (mass form, K = 5).
+Catenary = namedtuple("Catenary", "U dinv cols Mv Cv frow fval Zd dlo dhi DZ e0 kd dm dc sup us mform cMw cAw rrow rcol rval "
+                                   "par")
 # pantographs, per lane: Mp, Cp, Ainv (n_p, n_p, B); fp (n_p, B); kc (B,)
 Pantographs = namedtuple("Pantographs", "Mp Cp Ainv fp kc")
 # xn (n_nodes,) node positions; elem_dofs (n_el, 4), wire after wire; wn, we (n_wires + 1,) the
@@ -313,12 +334,14 @@ def y_row(w, y, o, i, L, start):
 
 
 @njit(cache=True, fastmath=_FM, inline="never")
-def backward(w, U, dinv, y, g, lo, hi):
+def backward(w, U, dinv, y, g, lo, hi, z5):
     """Backward sweep with the diagonal scaling, ``y <- L^-T D^-1 y``, of group g in place, over
     the rows solved ``[lo, hi)`` (rows from hi on are zero).
 
     ``dinv = 1 / diag(D)``: shape (n,) shared or (G, n, L) per lane. The carried rows are the
-    five below; the loop is unrolled by five as in :func:`forward`.
+    five below; the loop is unrolled by five as in :func:`forward`. With ``z5`` (every even row's
+    fifth entry zero: "Rows of a line built node by node" above) a row whose row five above is
+    even leaves that term out, unrolled by ten from an odd row so that every row's form is fixed.
     """
     n, L = y.shape[1], y.shape[2]
     o = g * n * L
@@ -329,32 +352,87 @@ def backward(w, U, dinv, y, g, lo, hi):
     c2 = zeros(w)
     c1 = zeros(w)
     i = hi - 1
-    while i >= lo + 4:
-        c5 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c5 \
-            - at_u(w, U, g, i + 4, 4) * c4 - at_u(w, U, g, i + 3, 3) * c3 - at_u(w, U, g, i + 2, 2) * c2 \
-            - at_u(w, U, g, i + 1, 1) * c1
-        store(y, o + i * L, c5)
-        i -= 1
-        c4 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c4 \
-            - at_u(w, U, g, i + 4, 4) * c3 - at_u(w, U, g, i + 3, 3) * c2 - at_u(w, U, g, i + 2, 2) * c1 \
-            - at_u(w, U, g, i + 1, 1) * c5
-        store(y, o + i * L, c4)
-        i -= 1
-        c3 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c3 \
-            - at_u(w, U, g, i + 4, 4) * c2 - at_u(w, U, g, i + 3, 3) * c1 - at_u(w, U, g, i + 2, 2) * c5 \
-            - at_u(w, U, g, i + 1, 1) * c4
-        store(y, o + i * L, c3)
-        i -= 1
-        c2 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c2 \
-            - at_u(w, U, g, i + 4, 4) * c1 - at_u(w, U, g, i + 3, 3) * c5 - at_u(w, U, g, i + 2, 2) * c4 \
-            - at_u(w, U, g, i + 1, 1) * c3
-        store(y, o + i * L, c2)
-        i -= 1
-        c1 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c1 \
-            - at_u(w, U, g, i + 4, 4) * c5 - at_u(w, U, g, i + 3, 3) * c4 - at_u(w, U, g, i + 2, 2) * c3 \
-            - at_u(w, U, g, i + 1, 1) * c2
-        store(y, o + i * L, c1)
-        i -= 1
+    if z5:
+        # a row whose row five above is even leaves out L[i + 5, i] = 0, rounding as the whole row
+        # did (fnmadd: the term next to it fused onto the scaled right-hand side)
+        if i >= lo + 9 and (i & 1) == 0:
+            t = at1(w, dinv, g, i) * load(w, y, o + i * L)
+            store(y, o + i * L, t)     # the first row: nothing above it
+            i -= 1
+            c1 = t
+        while i >= lo + 9:
+            c5 = fnmadd(at_u(w, U, g, i + 4, 4), c4, at1(w, dinv, g, i) * load(w, y, o + i * L)) \
+                - at_u(w, U, g, i + 3, 3) * c3 - at_u(w, U, g, i + 2, 2) * c2 - at_u(w, U, g, i + 1, 1) * c1
+            store(y, o + i * L, c5)
+            i -= 1
+            c4 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c4 \
+                - at_u(w, U, g, i + 4, 4) * c3 - at_u(w, U, g, i + 3, 3) * c2 - at_u(w, U, g, i + 2, 2) * c1 \
+                - at_u(w, U, g, i + 1, 1) * c5
+            store(y, o + i * L, c4)
+            i -= 1
+            c3 = fnmadd(at_u(w, U, g, i + 4, 4), c2, at1(w, dinv, g, i) * load(w, y, o + i * L)) \
+                - at_u(w, U, g, i + 3, 3) * c1 - at_u(w, U, g, i + 2, 2) * c5 - at_u(w, U, g, i + 1, 1) * c4
+            store(y, o + i * L, c3)
+            i -= 1
+            c2 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c2 \
+                - at_u(w, U, g, i + 4, 4) * c1 - at_u(w, U, g, i + 3, 3) * c5 - at_u(w, U, g, i + 2, 2) * c4 \
+                - at_u(w, U, g, i + 1, 1) * c3
+            store(y, o + i * L, c2)
+            i -= 1
+            c1 = fnmadd(at_u(w, U, g, i + 4, 4), c5, at1(w, dinv, g, i) * load(w, y, o + i * L)) \
+                - at_u(w, U, g, i + 3, 3) * c4 - at_u(w, U, g, i + 2, 2) * c3 - at_u(w, U, g, i + 1, 1) * c2
+            store(y, o + i * L, c1)
+            i -= 1
+            c5 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c5 \
+                - at_u(w, U, g, i + 4, 4) * c4 - at_u(w, U, g, i + 3, 3) * c3 - at_u(w, U, g, i + 2, 2) * c2 \
+                - at_u(w, U, g, i + 1, 1) * c1
+            store(y, o + i * L, c5)
+            i -= 1
+            c4 = fnmadd(at_u(w, U, g, i + 4, 4), c3, at1(w, dinv, g, i) * load(w, y, o + i * L)) \
+                - at_u(w, U, g, i + 3, 3) * c2 - at_u(w, U, g, i + 2, 2) * c1 - at_u(w, U, g, i + 1, 1) * c5
+            store(y, o + i * L, c4)
+            i -= 1
+            c3 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c3 \
+                - at_u(w, U, g, i + 4, 4) * c2 - at_u(w, U, g, i + 3, 3) * c1 - at_u(w, U, g, i + 2, 2) * c5 \
+                - at_u(w, U, g, i + 1, 1) * c4
+            store(y, o + i * L, c3)
+            i -= 1
+            c2 = fnmadd(at_u(w, U, g, i + 4, 4), c1, at1(w, dinv, g, i) * load(w, y, o + i * L)) \
+                - at_u(w, U, g, i + 3, 3) * c5 - at_u(w, U, g, i + 2, 2) * c4 - at_u(w, U, g, i + 1, 1) * c3
+            store(y, o + i * L, c2)
+            i -= 1
+            c1 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c1 \
+                - at_u(w, U, g, i + 4, 4) * c5 - at_u(w, U, g, i + 3, 3) * c4 - at_u(w, U, g, i + 2, 2) * c3 \
+                - at_u(w, U, g, i + 1, 1) * c2
+            store(y, o + i * L, c1)
+            i -= 1
+    else:
+        while i >= lo + 4:
+            c5 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c5 \
+                - at_u(w, U, g, i + 4, 4) * c4 - at_u(w, U, g, i + 3, 3) * c3 - at_u(w, U, g, i + 2, 2) * c2 \
+                - at_u(w, U, g, i + 1, 1) * c1
+            store(y, o + i * L, c5)
+            i -= 1
+            c4 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c4 \
+                - at_u(w, U, g, i + 4, 4) * c3 - at_u(w, U, g, i + 3, 3) * c2 - at_u(w, U, g, i + 2, 2) * c1 \
+                - at_u(w, U, g, i + 1, 1) * c5
+            store(y, o + i * L, c4)
+            i -= 1
+            c3 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c3 \
+                - at_u(w, U, g, i + 4, 4) * c2 - at_u(w, U, g, i + 3, 3) * c1 - at_u(w, U, g, i + 2, 2) * c5 \
+                - at_u(w, U, g, i + 1, 1) * c4
+            store(y, o + i * L, c3)
+            i -= 1
+            c2 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c2 \
+                - at_u(w, U, g, i + 4, 4) * c1 - at_u(w, U, g, i + 3, 3) * c5 - at_u(w, U, g, i + 2, 2) * c4 \
+                - at_u(w, U, g, i + 1, 1) * c3
+            store(y, o + i * L, c2)
+            i -= 1
+            c1 = at1(w, dinv, g, i) * load(w, y, o + i * L) - at_u(w, U, g, i + 5, 5) * c1 \
+                - at_u(w, U, g, i + 4, 4) * c5 - at_u(w, U, g, i + 3, 3) * c4 - at_u(w, U, g, i + 2, 2) * c3 \
+                - at_u(w, U, g, i + 1, 1) * c2
+            store(y, o + i * L, c1)
+            i -= 1
     a1 = y_row_back(w, y, o, i + 1, L, hi)
     a2 = y_row_back(w, y, o, i + 2, L, hi)
     a3 = y_row_back(w, y, o, i + 3, L, hi)
@@ -522,6 +600,9 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
         kr += 1
     cmw = load(w, cat.cMw, g * L)
     caw = load(w, cat.cAw, g * L)
+    z5 = iat(cat.par, 0) != 0
+    ng = iat(cat.par, 1)
+    kg = 0          # the next run of rows of the regular pattern (sorted)
     pk = zeros(w)       # the running peak of the rows with a state (lane by lane)
     peak = 0.0
     quiet = 0
@@ -563,7 +644,18 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
             # K == 5 (every line built node by node: five entries a row) written out: the single
             # run's pass 0.89x (the loop over k and its tail cost as much as the products there)
             if mform:
-                if K == 5:
+                while kg < ng and r >= iat(cat.par, 3 + 2 * kg):
+                    kg += 1
+                if K == 5 and kg < ng and r >= iat(cat.par, 2 + 2 * kg):
+                    # a row of the line's regular pattern (see "Rows of a line built node by
+                    # node" above): its columns are known, no index is read
+                    sh = orr - (r & 1) * L
+                    m0 = at(w, Mv, g, r, 0) * load(w, p, sh - 4 * L)
+                    m1 = at(w, Mv, g, r, 1) * load(w, p, sh - 3 * L)
+                    m0 = m0 + at(w, Mv, g, r, 2) * load(w, p, orr)
+                    m1 = m1 + at(w, Mv, g, r, 3) * load(w, p, sh + 4 * L)
+                    m0 = m0 + at(w, Mv, g, r, 4) * load(w, p, sh + 5 * L)
+                elif K == 5:
                     m0 = at(w, Mv, g, r, 0) * load(w, p, o + iat(cols, rk) * L)
                     m1 = at(w, Mv, g, r, 1) * load(w, p, o + iat(cols, rk + 1) * L)
                     m0 = m0 + at(w, Mv, g, r, 2) * load(w, p, o + iat(cols, rk + 2) * L)
@@ -607,8 +699,11 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
                 store(st.res, orr, res)
                 b = b - alpha * res
             # the rows two to five back are known early; only the nearest is on the chain
-            far = at_u(w, U, g, r, 5) * f5 + at_u(w, U, g, r, 4) * f4 + at_u(w, U, g, r, 3) * f3 \
-                + at_u(w, U, g, r, 2) * f2
+            if z5 and (r & 1) == 0:     # an even row's fifth entry is zero
+                far = at_u(w, U, g, r, 4) * f4 + at_u(w, U, g, r, 3) * f3 + at_u(w, U, g, r, 2) * f2
+            else:
+                far = at_u(w, U, g, r, 5) * f5 + at_u(w, U, g, r, 4) * f4 + at_u(w, U, g, r, 3) * f3 \
+                    + at_u(w, U, g, r, 2) * f2
             t = (b - far) - at_u(w, U, g, r, 1) * f1
             if r < hi:
                 pk = maxabs(pk, t)      # off the chain of rows
@@ -1376,7 +1471,7 @@ def time_loop(w, w_one, hht, c, cat, pan, geo, st, cor, rec, max_iter, prof, win
         lo = win.lo[step]
         t0 = cycles()
         for g in range(G):
-            backward(w, cat.U, cat.dinv, st.y, g, lo, front)
+            backward(w, cat.U, cat.dinv, st.y, g, lo, front, iat(cat.par, 0) != 0)
         t1 = cycles()
         contact_columns(w, w_one, cat, geo, step, cor, rec.end)
         t2 = cycles()

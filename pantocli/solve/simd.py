@@ -241,6 +241,23 @@ _vadd, _vsub, _vmul = _binary("fadd"), _binary("fsub"), _binary("fmul")
 
 
 @intrinsic
+def fnmadd(typingctx, a, b, c):
+    """``c - a * b`` rounded once (one fused multiply-add), whatever LLVM would contract around it:
+    written where an expression must round as a longer one did (a term dropped that was zero)."""
+    if not (isinstance(a, LanesType) and a == b == c):
+        return None
+
+    def codegen(context, builder, sig, args):
+        w = min(a.w, _HALF)
+        fma = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_vty(w), [_vty(w)] * 3),
+                                             f"llvm.fma.v{w}f64")
+        parts = [_parts(builder, v, a.w) for v in args]
+        return _join(builder, [builder.call(fma, [builder.fneg(x), y, z]) for x, y, z in zip(*parts)], a.w)
+
+    return a(a, b, c), codegen
+
+
+@intrinsic
 def _broadcast(typingctx, like, x):
     w = like.w
 
