@@ -602,7 +602,11 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
     caw = load(w, cat.cAw, g * L)
     z5 = iat(cat.par, 0) != 0
     ng = iat(cat.par, 1)
-    kg = 0          # the next run of rows of the regular pattern (sorted)
+    kg = 0          # the run of rows of the regular pattern now ahead or in use, [ra, rb) (sorted)
+    while kg < ng and iat(cat.par, 3 + 2 * kg) <= lo:
+        kg += 1
+    ra = iat(cat.par, 2 + 2 * kg) if kg < ng else cap + BAND
+    rb = iat(cat.par, 3 + 2 * kg) if kg < ng else cap + BAND
     pk = zeros(w)       # the running peak of the rows with a state (lane by lane)
     peak = 0.0
     quiet = 0
@@ -644,9 +648,11 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
             # K == 5 (every line built node by node: five entries a row) written out: the single
             # run's pass 0.89x (the loop over k and its tail cost as much as the products there)
             if mform:
-                while kg < ng and r >= iat(cat.par, 3 + 2 * kg):
+                if r >= rb:     # the next run (held in registers: the pass's stores could alias par)
                     kg += 1
-                if K == 5 and kg < ng and r >= iat(cat.par, 2 + 2 * kg):
+                    ra = iat(cat.par, 2 + 2 * kg) if kg < ng else cap + BAND
+                    rb = iat(cat.par, 3 + 2 * kg) if kg < ng else cap + BAND
+                if K == 5 and r >= ra:
                     # a row of the line's regular pattern (see "Rows of a line built node by
                     # node" above): its columns are known, no index is read
                     sh = orr - (r & 1) * L
