@@ -23,7 +23,7 @@ from pantocli.solve import fast
 from pantocli.solve.common import Integrator
 from pantocli.solve.lanes import lane_layout
 from pantocli.solve.reference import simulate_reference
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, systems_of
 
 REL = 1e-10
 
@@ -35,11 +35,7 @@ VARIANTS = [{}, {"catenary.contact_wire.tension_N": 22_000.0},
 
 
 def _systems(tiny_path, over: dict, variants: list[dict]):
-    out = []
-    for v in variants:
-        cfg = load_config(tiny_path, {**HARD, **over, **v})
-        out.append(build_system(cfg, cfg.run.speeds_km_h[0]))
-    return out
+    return systems_of(tiny_path, {**HARD, **over}, variants)
 
 
 @pytest.mark.parametrize("over", [{}, {"run.integrator": "hht", "run.hht_alpha": 0.1}], ids=["newmark", "hht"])

@@ -14,9 +14,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pantocli.config.loader import load_config
-from pantocli.model.system import build_system
 from pantocli.solve import fast
+from tests.conftest import systems_of
 
 # loss of contact and slack droppers (the active sets at work); lanes of their own catenaries. The
 # tiny line's 1 m elements are of unequal length around its droppers (M then has six entries on some
@@ -41,11 +40,7 @@ CASES = {
 
 
 def _systems(tiny_path, over: dict, variants: list[dict]):
-    out = []
-    for v in variants:
-        cfg = load_config(tiny_path, {**HARD, **over, **v})
-        out.append(build_system(cfg, cfg.run.speeds_km_h[0]))
-    return out
+    return systems_of(tiny_path, {**HARD, **over}, variants)
 
 
 @pytest.mark.parametrize("case", list(CASES))
