@@ -248,12 +248,12 @@ def mass_form(lanes: list[System], it: Integrator, G: int, L: int) \
 REGULAR_COLUMNS = (np.array([-4, -3, 0, 4, 5]), np.array([-5, -4, 0, 3, 4]))
 
 
-def regular_rows(U: NDArray[np.float64], cols: NDArray[np.int64], win: kn.Window, windowed: bool) -> NDArray[np.int64]:
+def regular_rows(U: NDArray[np.float64], cols: NDArray[np.int64], win: kn.Window, windowed: bool, mform: bool) \
+        -> NDArray[np.int64]:
     """``Catenary.par`` (kernels, "Rows of a line built node by node"), from the arrays themselves:
     whether every even row's fifth factor entry is zero (the factor, shared or every lane's; with a
     moving window also the band of A its rows are refactorised from, and its cuts' changes), and
-    the runs of rows whose ELL columns are the regular pattern (K = 5; with a moving window's
-    absorbing ends, not the rows whose columns a cut changes)."""
+    the runs of rows whose ELL columns are the regular pattern (with the mass form, K = 5)."""
     n = cols.shape[0]
     fifth = U[0:n:2, 5] if U.ndim == 2 else U[:, 0:n:2, 4, :]
     z5 = bool(np.all(fifth == 0.0))
@@ -263,12 +263,10 @@ def regular_rows(U: NDArray[np.float64], cols: NDArray[np.int64], win: kn.Window
         if z5 and win.absorb:
             z5 = not np.any((win.band == 5) & (win.row % 2 == 0) & np.any(win.dA != 0.0, axis=1))
     runs: list[int] = []
-    if cols.shape[1] == 5:
+    if mform and cols.shape[1] == 5:
         r = np.arange(n)
         want = r[:, None] + np.where((r % 2 == 0)[:, None], REGULAR_COLUMNS[0], REGULAR_COLUMNS[1])
         ok = np.all(cols == want, axis=1).astype(np.int8)
-        if windowed and win.absorb:
-            ok[win.row[win.col >= 0]] = 0       # rows whose columns a cut changes (a new entry)
         edges_ = np.flatnonzero(np.diff(np.concatenate([[0], ok, [0]])))
         runs = [int(v) for v in edges_]          # starts and ends in turn
     return np.array([int(z5), len(runs) // 2, *runs], dtype=np.int64)
@@ -555,7 +553,7 @@ def simulate_batch(systems: list[System], factors: dict[str, Factor] | None = No
     c = (it.a0, it.a1, it.a2, it.a3, it.c4, it.c5, it.dt, it.gamma, it.alpha)
 
     win, cat = _window(lanes, cat, x, ends, U, dinv, it, G, L)
-    cat = cat._replace(par=regular_rows(cat.U, cat.cols, win, run.moving_window is not None))
+    cat = cat._replace(par=regular_rows(cat.U, cat.cols, win, run.moving_window is not None, mform))
     prof = np.zeros(len(kn.STAGES), dtype=np.int64)
     t_loop = time.perf_counter()
     kn.time_loop(LaneWidth(L), _ONE, hht, c, cat, pan, geo, st, cor, rec, MAX_ACTIVE_SET_ITERATIONS, prof, win)

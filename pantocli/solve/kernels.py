@@ -168,8 +168,7 @@ _FM = {"contract"}      # fused multiply-add only; no reassociation
 #   par (2 + 2 m,): what the sweeps and the pass may take from a line built node by node (see "Rows
 #   of a line built node by node" above): par[0] 1 where every even row's fifth factor entry is
 #   zero (every lane's, every row's), par[1] = m runs [par[2 + 2 k], par[3 + 2 k]) of rows, sorted,
-#   whose ELL columns are the regular pattern (K = 5; on a moving window's line never changed by
-#   its cuts).
+#   whose ELL columns are the regular pattern (mass form, K = 5).
 Catenary = namedtuple("Catenary", "U dinv cols Mv Cv frow fval Zd dlo dhi DZ e0 kd dm dc sup us mform cMw cAw rrow rcol rval "
                                    "par")
 # pantographs, per lane: Mp, Cp, Ainv (n_p, n_p, B); fp (n_p, B); kc (B,)
@@ -648,11 +647,11 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
             rk = r * K
             # K == 5 (every line built node by node: five entries a row) written out: the single
             # run's pass 0.89x (the loop over k and its tail cost as much as the products there)
-            if r >= rb:     # the next run (held in registers: the pass's stores could alias par)
-                kg += 1
-                ra = iat(cat.par, 2 + 2 * kg) if kg < ng else cap + BAND
-                rb = iat(cat.par, 3 + 2 * kg) if kg < ng else cap + BAND
             if mform:
+                if r >= rb:     # the next run (held in registers: the pass's stores could alias par)
+                    kg += 1
+                    ra = iat(cat.par, 2 + 2 * kg) if kg < ng else cap + BAND
+                    rb = iat(cat.par, 3 + 2 * kg) if kg < ng else cap + BAND
                 if K == 5 and r >= ra:
                     # a row of the line's regular pattern (see "Rows of a line built node by
                     # node" above): its columns are known, no index is read
@@ -680,21 +679,6 @@ def update_rhs_forward(w, g, do_update, hht, c, cat, st, lo, hi, cap, cpl, mform
                 while kr < nr and iat(cat.rrow, kr) == r:
                     b = b + load(w, cat.rval, kr * B + g * L) * load(w, q, o + iat(cat.rcol, kr) * L)
                     kr += 1
-            elif K == 5 and r >= ra:
-                # the old form on a row of the regular pattern: the general loop's order, with the
-                # columns from the pattern
-                sh = orr - (r & 1) * L
-                m0 = m0 + at(w, Mv, g, r, 0) * load(w, p, sh - 4 * L)
-                d0 = d0 + at(w, Cv, g, r, 0) * load(w, q, sh - 4 * L)
-                m1 = m1 + at(w, Mv, g, r, 1) * load(w, p, sh - 3 * L)
-                d1 = d1 + at(w, Cv, g, r, 1) * load(w, q, sh - 3 * L)
-                m0 = m0 + at(w, Mv, g, r, 2) * load(w, p, orr)
-                d0 = d0 + at(w, Cv, g, r, 2) * load(w, q, orr)
-                m1 = m1 + at(w, Mv, g, r, 3) * load(w, p, sh + 4 * L)
-                d1 = d1 + at(w, Cv, g, r, 3) * load(w, q, sh + 4 * L)
-                m0 = m0 + at(w, Mv, g, r, 4) * load(w, p, sh + 5 * L)
-                d0 = d0 + at(w, Cv, g, r, 4) * load(w, q, sh + 5 * L)
-                b = (m0 + m1) + w1 * (d0 + d1)
             else:
                 while k + 1 < K:
                     ca, cb = o + iat(cols, rk + k) * L, o + iat(cols, rk + k + 1) * L

@@ -59,12 +59,10 @@ def test_the_regular_rows_give_the_general_codes_runs_to_the_bit(tiny_path, monk
     par = seen[-1]
     n = systems[0].cat.n
     assert par[0] == 1                                  # the even rows' fifth entries are zero
-    runs = par[2:].reshape(-1, 2)                       # M's (and C's) columns from the pattern: every row but
-    share = np.sum(runs[:, 1] - runs[:, 0]) / n         # the ends', and with absorbing ends not the rows whose
-    if "absorbing" in case:                             # columns a cut changes (4 of each 32: 87 % seen)
-        assert par[1] > 1 and share >= 0.8
+    if "window" not in case:                            # the mass form: M's pattern on all rows but the ends
+        assert par[1] == 1 and par[2] <= 10 and par[3] >= n - 10
     else:
-        assert par[1] >= 1 and share >= 0.99
+        assert par[1] == 0                              # the old form reads M's and C's columns
     monkeypatch.setattr(fast, "regular_rows", lambda *a, **k: np.zeros(2, dtype=np.int64))
     general = fast.simulate_batch(systems)
     for a, b in zip(regular, general, strict=True):
@@ -81,9 +79,9 @@ def _batch_arrays(tiny_path, variants: list[dict]):
     got = {}
     real = fast.regular_rows
 
-    def keep(U, cols, win, windowed):
-        got.update(U=U, cols=cols, win=win, windowed=windowed)
-        return real(U, cols, win, windowed)
+    def keep(U, cols, win, windowed, mform):
+        got.update(U=U, cols=cols, win=win, windowed=windowed, mform=mform)
+        return real(U, cols, win, windowed, mform)
 
     fast.regular_rows = keep
     try:
@@ -98,7 +96,7 @@ def test_the_structure_is_found_on_the_arrays_and_only_where_it_holds(tiny_path,
     a = _batch_arrays(tiny_path, variants)
     U, cols, win = a["U"].copy(), a["cols"].copy(), a["win"]
     n = cols.shape[0]
-    par = fast.regular_rows(U, cols, win, False)
+    par = fast.regular_rows(U, cols, win, False, True)
     assert par[0] == 1 and par[1] == 1
     # one even row's fifth entry not zero (in one lane): no row leaves it out
     bad = U.copy()
@@ -106,42 +104,36 @@ def test_the_structure_is_found_on_the_arrays_and_only_where_it_holds(tiny_path,
         bad[n // 2 - (n // 2) % 2, 5] = 1e-300
     else:
         bad[0, n // 2 - (n // 2) % 2, 4, -1] = 1e-300
-    assert fast.regular_rows(bad, cols, win, False)[0] == 0
+    assert fast.regular_rows(bad, cols, win, False, True)[0] == 0
     # an odd row's may be anything
     odd = U.copy()
     if odd.ndim == 2:
         odd[n // 2 + 1 - (n // 2) % 2, 5] = 0.5
     else:
         odd[0, n // 2 + 1 - (n // 2) % 2, 4, 0] = 0.5
-    assert fast.regular_rows(odd, cols, win, False)[0] == 1
+    assert fast.regular_rows(odd, cols, win, False, True)[0] == 1
     # a row of M off the pattern splits the runs around it
     r = n // 2
     c2 = cols.copy()
     c2[r] = np.sort(np.array([r - 4, r - 3, r, r + 1, r + 4]))
-    p2 = fast.regular_rows(U, c2, win, False)
+    p2 = fast.regular_rows(U, c2, win, False, True)
     assert p2[1] == 2 and p2[3] == r and p2[4] == r + 1
-    # rows of another width read the ELL columns everywhere
-    assert fast.regular_rows(U, np.concatenate([cols, cols[:, :1]], axis=1), win, False)[1] == 0
+    # the old form (or rows of another width) reads the ELL columns everywhere
+    assert fast.regular_rows(U, cols, win, False, False)[1] == 0
+    assert fast.regular_rows(U, np.concatenate([cols, cols[:, :1]], axis=1), win, False, True)[1] == 0
 
 
 def test_a_windows_band_without_the_structure_turns_it_off(tiny_path):
     a = _batch_arrays(tiny_path, [{**WINDOW}])
     assert a["windowed"] and a["win"].absorb
     U, cols, win = a["U"], a["cols"], a["win"]
-    assert fast.regular_rows(U, cols, win, True)[0] == 1
+    assert fast.regular_rows(U, cols, win, True, False)[0] == 1
     n = cols.shape[0]
     Ab = win.Ab.copy()
     Ab[n // 2 - (n // 2) % 2, 5] = 1.0          # the rows refactorised there would have the entry
-    assert fast.regular_rows(U, cols, win._replace(Ab=Ab), True)[0] == 0
+    assert fast.regular_rows(U, cols, win._replace(Ab=Ab), True, False)[0] == 0
     # a cut that changes an even row's entry five columns back
     band, row = win.band.copy(), win.row.copy()
     dA = win.dA.copy()
     band[0], row[0], dA[0] = 5, 2 * (row[0] // 2), 1.0
-    assert fast.regular_rows(U, cols, win._replace(band=band, row=row, dA=dA), True)[0] == 0
-    # the rows whose columns a cut changes (a new entry, where two elements' contributions cancelled)
-    # read them from the ELL pattern
-    par = fast.regular_rows(U, cols, win, True)
-    runs = par[2:].reshape(-1, 2)
-    changed = win.row[win.col >= 0]
-    assert changed.size > 0
-    assert not any(((runs[:, 0] <= r) & (r < runs[:, 1])).any() for r in changed)
+    assert fast.regular_rows(U, cols, win._replace(band=band, row=row, dA=dA), True, False)[0] == 0
