@@ -19,6 +19,7 @@ by iterating on the active set (which droppers are slack, which heads touch) unt
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -169,26 +170,76 @@ def nonlinear_force(system: System, D: sp.csr_matrix, G: sp.csr_matrix, u: NDArr
     return f_nl, e, delta
 
 
+# the catenary's side of the static start, by catenary (id: (a weak reference to it, its solves
+# by active set and contact geometry)); a worker's batches of one line share it
+_STATIC: dict[int, tuple[weakref.ref, dict[bytes, tuple[NDArray[np.float64], ...]]]] = {}
+_STATIC_KEEP = 8        # catenaries kept, and active sets of each
+
+
+def _catenary_solves(system: System, D: sp.csr_matrix, Gc: sp.csr_matrix, r0: NDArray[np.float64],
+                     slack: NDArray[np.bool_], contact: NDArray[np.bool_]) -> tuple[NDArray[np.float64], ...]:
+    """The catenary's block of the static start's matrix for an active set, ``A_cc = K - kd Ds^T Ds
+    + kc Gc^T Gc`` (slack droppers out, the wire's share of the contacts in), solved for its
+    right-hand side and the contacts' columns: ``X0 = A_cc^-1 (f + Ds^T kd e0 + kc Gc^T r0)``,
+    ``Xg = A_cc^-1 Gc^T``, and their traces on the contacts ``Gc X0``, ``Gc Xg``. Cached by
+    catenary (for as long as it lives), active set, contact geometry and contact stiffness: every
+    lane of a batch on one line (pantograph variants, speeds) starts from the same."""
+    cat = system.cat
+    kd, kc = cat.dropper_k_N_m, system.contact_stiffness_N_m
+    key = b"".join([np.packbits(slack).tobytes(), b"|", np.packbits(contact).tobytes(), b"|",
+                    np.ascontiguousarray(Gc.indices).tobytes(), np.ascontiguousarray(Gc.data).tobytes(),
+                    np.ascontiguousarray(Gc.indptr).tobytes(), b"|", np.asarray(r0, float).tobytes(), b"|",
+                    np.float64(kc).tobytes()])
+    ref, solves = _STATIC.get(id(cat), (None, None))
+    if ref is None or ref() is not cat:
+        while len(_STATIC) >= _STATIC_KEEP:
+            _STATIC.pop(next(iter(_STATIC)))
+        solves = {}
+        _STATIC[id(cat)] = (weakref.ref(cat), solves)
+    assert solves is not None
+    if key not in solves:
+        while len(solves) >= _STATIC_KEEP:
+            solves.pop(next(iter(solves)))
+        Ds, Gca = D[np.flatnonzero(slack)], Gc[np.flatnonzero(contact)]
+        A = (cat.K - kd * (Ds.T @ Ds) + kc * (Gca.T @ Gca)).tocsc()
+        rhs = np.column_stack([cat.f + Ds.T @ (kd * cat.dropper_e0_m[slack]) + Gca.T @ (kc * r0[contact]),
+                               Gca.T.toarray()])
+        X = spla.splu(A).solve(rhs)
+        GX = Gca @ X
+        solves[key] = (X[:, 0], X[:, 1:], GX[:, 0], GX[:, 1:])
+    return solves[key]
+
+
 def static_state(system: System) -> NDArray[np.float64]:
     """Static equilibrium with every pantograph at its start position, in contact.
 
-    Solves ``K u + f_nl(u) = f`` exactly by iterating on the active set.
+    Solves ``K u + f_nl(u) = f`` exactly by iterating on the active set. The catenary's block is
+    solved once for all the pantographs (:func:`_catenary_solves`: they touch it through the
+    contacts only), the pantographs' unknowns from the Schur complement on that block (a few
+    unknowns), the catenary's from them.
     """
-    _, _, K, f = system.block_matrices()
-    D = dropper_vectors(system)
+    cat, pan = system.cat, system.pan
+    nc = system.n_cat
+    D = dropper_vectors(system)[:, :nc]
     x0 = system.positions_m(0.0)
     G = contact_matrix(system, x0)
+    Gc, Gp = G[:, :nc], G[:, nc:].toarray()
     r0 = system.contact_gap_m(x0)
-    kd, kc = system.cat.dropper_k_N_m, system.contact_stiffness_N_m
-    e0 = system.cat.dropper_e0_m
+    kc = system.contact_stiffness_N_m
+    Kp = np.kron(np.eye(system.n_pantographs), pan.K)     # the pantographs' blocks
+    fp = np.tile(pan.f, system.n_pantographs)
+    e0 = cat.dropper_e0_m
     slack = np.zeros(D.shape[0], dtype=bool)
     contact = np.ones(G.shape[0], dtype=bool)
     for _ in range(MAX_ACTIVE_SET_ITERATIONS):
-        Ds, Gc = D[np.flatnonzero(slack)], G[np.flatnonzero(contact)]
-        A = (K - kd * (Ds.T @ Ds) + kc * (Gc.T @ Gc)).tocsc()
-        rhs = f + Ds.T @ (kd * e0[slack]) + Gc.T @ (kc * r0[contact])
-        u = spla.spsolve(A, rhs)
-        new_slack = e0 + D @ u < 0
+        X0, Xg, GX0, GXg = _catenary_solves(system, D, Gc, r0, slack, contact)
+        P = Gp[contact]                 # the active contacts' heads
+        # [A_cc  kc Gc^T P; kc P^T Gc  Kp + kc P^T P] [uc; up] = [rhs_c; fp + kc P^T r0]
+        S = Kp + kc * (P.T @ P) - kc * kc * (P.T @ GXg @ P)
+        up = np.linalg.solve(S, fp + kc * (P.T @ r0[contact]) - kc * (P.T @ GX0))
+        uc = X0 - kc * (Xg @ (P @ up))
+        u = np.concatenate([uc, up])
+        new_slack = e0 + D @ uc < 0
         new_contact = G @ u - r0 > 0
         if np.array_equal(new_slack, slack) and np.array_equal(new_contact, contact):
             return u

@@ -15,7 +15,7 @@ from pantocli.errors import ModelError
 from pantocli.model.catenary import build_catenary
 from pantocli.model.system import build_system
 from pantocli.solve.common import static_state
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, DATA
 
 
 @pytest.mark.parametrize("run_file,presag_m", [("en50318.yaml", 0.0), ("en50318.yaml", 0.05),
@@ -45,6 +45,36 @@ def test_full_static_state_in_equilibrium_with_pantograph():
     wc = system.cat.contact_height_index()
     far = np.flatnonzero(np.abs(system.cat.mesh.x_m - 400.0) < 1e-9)[0]
     assert abs(u[wc[far]] - system.cat.u_static[wc[far]]) < 1e-6
+
+
+@pytest.mark.parametrize("x0_m,force_N", [(0.0, 120.0), (30.0, 1000.0), (60.0, 3000.0)])
+def test_static_start_is_the_equilibrium_of_the_whole_system(x0_m, force_N):
+    """The static start solves the catenary's block once for every pantograph on it (a Schur
+    complement on the pantographs' unknowns, the catenary's solves cached by line and active set):
+    its state is the equilibrium of the whole system, ``K u + f_nl(u) = f`` with the droppers slack
+    and the contacts open where it says (the residual at round-off: 1e-9 of the loads), also where
+    a large force slackens droppers (5 and 19 of them here: more than one active set); the same to
+    the bit whether a line's solves are cached from another pantograph's start or not."""
+    from pantocli.solve import common
+
+    cfg = load_config(DATA / "tiny.yaml", {"run.start_position_m": x0_m})
+    cat = build_catenary(cfg.catenary, cfg.run)
+    system = build_system(cfg.updated({"pantograph.static_force_N": force_N}), 250.0, cat)
+    u = static_state(system)
+    _, _, K, f = system.block_matrices()
+    D = common.dropper_vectors(system)
+    G = common.contact_matrix(system, system.positions_m(0.0))
+    f_nl, e, delta = common.nonlinear_force(system, D, G, u, system.contact_gap_m(system.positions_m(0.0)))
+    residual = K @ u + f_nl - f
+    assert np.abs(residual).max() < 1e-9 * np.abs(f).max()
+    slack = int(np.sum(e < 0))
+    assert slack == {120.0: 0, 1000.0: 5, 3000.0: 19}[force_N]
+    assert np.all(delta > 0)     # the head in contact
+    other = build_system(cfg.updated({"pantograph.static_force_N": 0.5 * force_N}), 250.0, cat)
+    u_other = static_state(other)                  # its solves now cached beside the first's
+    common._STATIC.clear()
+    assert np.array_equal(static_state(other), u_other)
+    assert np.array_equal(static_state(system), u)
 
 
 def test_unpreloaded_steady_arm_sags_at_supports():
