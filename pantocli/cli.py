@@ -567,10 +567,12 @@ def optimise_de_cmd(study, rsm_path, out_dir, jobs, resume, quiet, allow_failure
 def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow_failures, smoke, batch, backend,
               scheduler):
     """Run studies/NAME.yaml (or a path) end to end, each step in its own subfolder."""
+    import contextlib
     import time
 
     _start_workers(jobs, backend)
     from pantocli.errors import ConfigError
+    from pantocli.steps.folders import StudyPlots
     from pantocli.steps.registry import run_step
 
     wanted = [s.strip() for s in only.split(",")] if only else None
@@ -580,21 +582,23 @@ def study_cmd(name, only, no_report, checks, out_dir, jobs, resume, quiet, allow
         raise ConfigError(f"--check: {ctx.study.path} runs no sweep step{'s' if wanted else ''}; the check judges a "
                           "sweep's variants at its speeds")
     t0 = time.perf_counter()
-    with _study_folder(ctx):
+    # each step's plots are drawn by a forked child while the next steps run (StudyPlots)
+    with _study_folder(ctx), (contextlib.nullcontext() if no_report else StudyPlots(ctx.out, steps)) as plots:
         for step in steps:
             if not quiet:
                 click.echo(f"step {step.folder} ({step.type})...", err=True)
             res = run_step(ctx, step)
             if not quiet:
                 _report(ctx, step, res)
-        if not no_report:
+            if plots is not None:
+                plots.step_done(step)
+        if plots is not None:
             from pantocli.io.report import write_report
-            from pantocli.steps.folders import plot_study
             from pantocli.steps.report import build_report
 
             if not quiet:
                 click.echo("drawing the plots and the report...", err=True)
-            plot_study(ctx.out)
+            plots.finish()
             write_report(ctx.out, build_report(ctx.out))
     if not quiet:
         click.echo(f"\nstudy {ctx.study.config.name}: {len(steps)} step(s) in {time.perf_counter() - t0:.1f} s -> {ctx.out}/"

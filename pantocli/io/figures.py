@@ -18,11 +18,12 @@ import contextlib
 import gc
 import io
 import os
+import pickle
 import signal
 import sys
 import threading
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from pantocli.io.writers import atomic_write_bytes
@@ -66,50 +67,87 @@ def _fork_write(fig, paths: list[Path]) -> None:
     assert _children is not None
     while len(_children) >= _max_children:
         _reap(_children.pop(0))
+    pid, r = fork_child(lambda: _write(fig, paths))
+    _children.append((pid, r, paths))
+
+
+def fork_child(fn: Callable[[], object], *, freeze: bool = False, nice: int = 0) -> tuple[int, int]:
+    """Run ``fn`` in a child forked from this process; returns its pid and the read end of the
+    pipe that brings back what it raised (:func:`wait_child`). The child exits at once when
+    ``fn`` returns (no exit handler of this process runs there), status 0, or 1 with the pickled
+    exception in the pipe. The signals that end a study are held across the fork: the child never
+    runs this process's handlers (the command line's Ctrl-C and SIGTERM stop the workers), it
+    only dies of them. A collection in the child would walk (and copy, page by page) every object
+    of the parent: a short child runs with the collector off, a longer one (``freeze``) with this
+    process's objects frozen out of its collections. ``nice``: the child's priority below this
+    process's (a lower one for work that should take what the runs leave idle)."""
     r, w = os.pipe()
     sys.stdout.flush()
     sys.stderr.flush()
-    # the signals that end a study are held across the fork: the child must never run this
-    # process's handlers (the command line's Ctrl-C and SIGTERM stop the workers), only die of them
     stops = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
     held = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
     try:
-        with warnings.catch_warnings():     # Python 3.12+ warns of fork() beside threads: the child takes no lock
+        with warnings.catch_warnings():     # Python 3.12+ warns of fork() beside threads: the child takes no lock they hold
             warnings.simplefilter("ignore", DeprecationWarning)
             pid = os.fork()
-        if pid == 0:                        # the child: write, report a failure through the pipe, exit at once
+        if pid == 0:                        # the child: run, report a failure through the pipe, exit at once
             code = 1
             try:
                 for sig in stops:
                     signal.signal(sig, signal.SIG_DFL)
                 signal.pthread_sigmask(signal.SIG_SETMASK, held)
-                gc.disable()    # a collection would walk (and copy, page by page) every object of the parent
+                if freeze:
+                    gc.freeze()
+                else:
+                    gc.disable()
+                if nice:
+                    with contextlib.suppress(OSError):
+                        os.nice(nice)
                 os.close(r)
-                _write(fig, paths)
+                fn()
                 code = 0
             except BaseException as exc:    # everything goes back to the parent
-                with contextlib.suppress(BaseException):
-                    os.write(w, f"{type(exc).__name__}: {exc}".encode(errors="replace")[:4000])
+                with contextlib.suppress(BaseException):    # its text, then the exception itself if it pickles
+                    data = f"{type(exc).__name__}: {exc}".encode(errors="replace")[:4000].replace(b"\0", b" ") + b"\0"
+                    with contextlib.suppress(Exception):
+                        data += pickle.dumps(exc)
+                    while data:
+                        data = data[os.write(w, data):]
             finally:
                 os._exit(code)
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
     os.close(w)
-    _children.append((pid, r, paths))
+    return pid, r
+
+
+def wait_child(pid: int, r: int) -> tuple[int, BaseException | None, str]:
+    """Wait for a child of :func:`fork_child`: its exit code (negative: the signal it died of),
+    what it raised (rebuilt here, or an OSError of its text; None when it exited 0 or died of a
+    signal) and that exception's text ("Type: message"; empty if none)."""
+    chunks = []
+    try:
+        while chunk := os.read(r, 65536):   # to the end first: a child never blocks on a full pipe
+            chunks.append(chunk)
+    finally:
+        os.close(r)
+        _, status = os.waitpid(pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    text, _, data = b"".join(chunks).partition(b"\0")
+    exc = None
+    if code != 0 and text:
+        try:
+            exc = pickle.loads(data)
+        except Exception:       # not picklable, or not to be rebuilt here: its text
+            exc = OSError(text.decode(errors="replace"))
+    return code, exc, text.decode(errors="replace")
 
 
 def _reap(child: tuple[int, int, list[Path]]) -> None:
     pid, r, paths = child
-    try:
-        _, status = os.waitpid(pid, 0)
-        chunks = []
-        while chunk := os.read(r, 4096):
-            chunks.append(chunk)
-    finally:
-        os.close(r)
-    code = os.waitstatus_to_exitcode(status)
+    code, _, text = wait_child(pid, r)
     if code != 0:
-        msg = b"".join(chunks).decode(errors="replace") or f"the process that wrote it exited with {code}"
+        msg = text or f"the process that wrote it exited with {code}"
         raise OSError(f"{paths[0].with_suffix('')}: the figure was not written ({msg})")
 
 

@@ -8,7 +8,8 @@ subclass: the ``type:`` literal, its fields, what of the study it refers to, its
 report``), ``plots``, ``report`` section and console ``summary``; ``preflight``: what can be
 checked before anything runs (:func:`pantocli.study.preflight.preflight` calls it). ``marker``: a
 file that this type's folders hold (how ``panto plot`` knows a step folder's type; for a type
-that draws plots, one that only its folders hold).
+that draws plots, one that only its folders hold). ``plots_read``: the types of step whose
+folders beside this one its plots read (a study draws its plots after those steps).
 """
 
 from __future__ import annotations
@@ -33,6 +34,9 @@ class StepType:
     report: Callable[[Any, Any, dict[str, Any]], None] | None = None   # (Report, outcome, report context)
     preflight: Callable[[Any, Any, str, dict[str, Any]], list[str]] | None = None   # (study, step, where, known)
     simulates: bool = True                                   # runs the FE model (its manifest names the jobs)
+    # the step types whose folders beside this one its plots read (fit-rsm marks an optimise-de
+    # step's optimum): a study draws this step's plots only once its steps of those types are done
+    plots_read: tuple[str, ...] = ()
 
     @property
     def type(self) -> str:

@@ -166,5 +166,5 @@ def preflight(study, step: FitRSMStep, where: str, known: dict) -> list[str]:
 
 
 STEP = StepType(schema=FitRSMStep, run=run, write=write, read=read, summary=summary, marker="rsm.json", plots=plots,
-                report=report, simulates=False,
+                report=report, simulates=False, plots_read=("optimise-de",),
                 preflight=preflight)

@@ -118,6 +118,97 @@ def test_figures_written_by_forked_children_equal_those_written_here(study_out, 
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
+def test_a_study_draws_its_plots_while_it_goes_on_the_same_figures(study_out, tmp_path, monkeypatch):
+    """`panto study` draws each step's plots in a forked child while the next steps run
+    (pantocli.steps.folders.StudyPlots): the figures are those that plot_study draws afterwards,
+    in this process, from the same files (PNG to the byte, SVG but for its date and ids): the
+    fit's, which mark the DE step's optimum, among them (drawn once that step was done)."""
+    import pantocli.io.figures as figs
+    from pantocli.steps.folders import plot_study
+
+    serial = tmp_path / "serial"
+    shutil.copytree(study_out, serial)
+    drawn = sorted(f for f in [*serial.rglob("*.png"), *serial.rglob("*.svg")] if f.parent != serial / "report_files")
+    for f in drawn:
+        f.unlink()
+    monkeypatch.setattr(figs, "_parallel_children", lambda: 0)
+    assert sorted(plot_study(serial)) == drawn
+    assert len(drawn) > 10
+    for f in drawn:
+        g = study_out / f.relative_to(serial)
+        if f.suffix == ".png":
+            assert f.read_bytes() == g.read_bytes(), g
+        else:
+            assert _svg_text(f) == _svg_text(g), g
+
+
+class _Step:
+    def __init__(self, type_: str, folder: str) -> None:
+        self.type, self.folder = type_, folder
+
+
+def test_study_plots_wait_for_the_steps_they_read(tmp_path, monkeypatch):
+    """A step's plots are drawn as soon as it is done, unless a step still to run is of a type
+    they read (StepType.plots_read: a fit's plots read the DE step's optimum); on one core (or
+    without fork) nothing is drawn until finish, which draws every folder then."""
+    import pantocli.io.figures as figs
+    import pantocli.steps.folders as folders
+
+    steps = [_Step("plackett-burman", "screening"), _Step("fit-rsm", "fit"), _Step("ccd", "ccd"),
+             _Step("optimise-de", "de"), _Step("sweep", "sweep")]
+    monkeypatch.setattr(figs, "_parallel_children", lambda: 2)
+    seen: list[list[str]] = []
+    monkeypatch.setattr(folders.StudyPlots, "_draw", lambda self, name: seen[-1].append(name))
+    plots = folders.StudyPlots(tmp_path, steps)
+    for st in steps:
+        seen.append([])
+        plots.step_done(st)
+    assert seen == [["screening"], [], ["ccd"], ["fit", "de"], ["sweep"]]
+    # a fit with no DE step after it (the DE step ran before, or is not in this run): drawn at once
+    plots = folders.StudyPlots(tmp_path, steps[1:3])
+    seen = [[]]
+    plots.step_done(steps[1])
+    assert seen == [["fit"]]
+    monkeypatch.setattr(figs, "_parallel_children", lambda: 0)
+    finished = []
+    monkeypatch.setattr(folders, "plot_study", lambda folder: finished.append(folder))
+    plots = folders.StudyPlots(tmp_path, steps)
+    seen = [[]]
+    for st in steps:
+        plots.step_done(st)
+    plots.finish()
+    assert seen == [[]] and finished == [tmp_path]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
+def test_a_step_plots_child_error_is_raised_at_finish_as_itself(study_out, tmp_path, monkeypatch):
+    """A step whose plots fail in their child fails the study's plots at finish with the plots'
+    own error (a ConfigError naming the missing file: exit status 2, as when drawn here); the
+    folders no step of this run drew (an earlier run's) are drawn at finish."""
+    import pantocli.io.figures as figs
+    from pantocli.errors import ConfigError
+    from pantocli.steps.folders import StudyPlots
+
+    for name in ("fit", "screening"):
+        shutil.copytree(study_out / name, tmp_path / name)
+        for f in [*(tmp_path / name).glob("*.png"), *(tmp_path / name).glob("*.svg")]:
+            f.unlink()
+    (tmp_path / "fit" / "fit.csv").unlink()
+    monkeypatch.setattr(figs, "_parallel_children", lambda: 2)
+    plots = StudyPlots(tmp_path, [_Step("fit-rsm", "fit")])
+    plots.step_done(_Step("fit-rsm", "fit"))
+    with pytest.raises(ConfigError, match=r"fit\.csv: missing"):
+        plots.finish()
+    assert not list((tmp_path / "screening").glob("*.png"))      # the error came first
+    (tmp_path / "fit" / "fit.csv").write_bytes((study_out / "fit" / "fit.csv").read_bytes())
+    plots = StudyPlots(tmp_path, [_Step("fit-rsm", "fit")])
+    plots.step_done(_Step("fit-rsm", "fit"))
+    plots.finish()
+    assert len(list((tmp_path / "fit").glob("*.png"))) == 6
+    assert len(list((tmp_path / "screening").glob("*.png"))) == 2     # an earlier run's step: drawn at finish
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
 def test_a_figure_a_child_cannot_write_is_an_error_naming_it(tmp_path):
     import matplotlib.pyplot as plt
 
