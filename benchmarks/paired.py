@@ -9,7 +9,9 @@ seconds apart, so they share the machine's phase, where separate calls (or the r
 ``bench_batch.py --rounds``, a minute apart) do not: on this 2-core workspace the speed swings by
 up to 2.5x within minutes. Printed per case: the median time of each tree (us a variant-step of
 the time loop), the median of the pairs' ratios with their range, and the same for the loop's
-stages (``pantocli.solve.kernels.STAGES``), so that a change is seen in the stage it moves.
+stages (``pantocli.solve.kernels.STAGES``), so that a change is seen in the stage it moves, and
+the batch's set-up (its time outside the loop: static starts, factorisations, results; in ms a
+batch, with no static start cached from an earlier batch).
 
     python benchmarks/paired.py --base HEAD~1
     python benchmarks/paired.py --base a10bebc --pairs 20 --cases pantograph:1 pantograph:8 catenary:8
@@ -59,12 +61,17 @@ for spec in sys.argv[4:]:
         cases[spec] = variants(cfg, kind, int(n))
     simulate_batch(cases[spec])          # compiled (or loaded from this tree's cache) before timing
 print("ready", flush=True)
+import time
+import pantocli.solve.common as common
 for line in sys.stdin:
     systems = cases[line.strip()]
+    getattr(common, "_STATIC", {}).clear()     # no static start cached from an earlier batch (a first batch)
+    t0 = time.perf_counter()
     res = simulate_batch(systems)
+    total = time.perf_counter() - t0
     steps = len(res[0].t_s) - 1
-    print(json.dumps([res[0].loop_time_s / steps * 1e6] + [v / steps * 1e6 for v in res[0].stage_time_s]),
-          flush=True)
+    print(json.dumps([res[0].loop_time_s / steps * 1e6] + [v / steps * 1e6 for v in res[0].stage_time_s]
+                     + [(total - res[0].loop_time_s * len(systems)) * 1e3]), flush=True)
 """
 
 
@@ -116,8 +123,10 @@ def main() -> None:
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
     print(f"A: {args.base} ({rev}), B: this tree; {args.pairs} pairs in alternation, one core "
-          "(us per variant-step of the time loop; B/A: the median of the pairs' ratios, their range)")
-    names = ["loop"] + [s.split()[0] for s in STAGES]
+          "(us per variant-step of the time loop and its stages; set-up: ms a batch outside the loop, the "
+          "static starts, factorisations and results, none cached from an earlier batch; B/A: the median of "
+          "the pairs' ratios, their range)")
+    names = ["loop"] + [s.split()[0] for s in STAGES] + ["set-up"]
     for case, (ra, rb) in got.items():
         print(f"\n{case}")
         for k, name in enumerate(names):

@@ -1,0 +1,83 @@
+"""Benchmark: a whole ``panto`` command of this tree against another revision's, in alternation.
+
+The command (by default ``panto study paper``, into a new temporary folder each time) is run as a
+whole process from this tree and from a git worktree of ``--base`` (made in a temporary folder
+and removed at the end; each tree with its own numba cache, filled by one run of each before any
+timing), A then B, then B then A, ``--pairs`` times over; printed: each run's wall time, the
+median of each tree, and the median of the pairs' ratios B/A (this tree's over the base's) with
+their range. A pair's two runs are seconds apart, so they share the machine's phase: on this
+2-core workspace the same study took 7 - 18 s within one day. What ``bench_study.py`` cannot
+show (it times one tree, batched against ``--batch 1``): a change outside the solver's loop, a
+study's start, its plots, its workers.
+
+    python benchmarks/paired_study.py --base HEAD~1
+    python benchmarks/paired_study.py --base d5924fe --pairs 8
+    python benchmarks/paired_study.py --base d5924fe --pairs 3 -- study paper --jobs 1
+
+Uncommitted changes of this tree are measured as they are; the base is the committed revision.
+Not a test: nothing here asserts on time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+CHILD = ("import sys; sys.path.insert(0, sys.argv[1]); import pantocli; "
+         "assert pantocli.__file__.startswith(sys.argv[1]), pantocli.__file__; "
+         "from pantocli.cli import entry; sys.argv = ['panto'] + sys.argv[2:]; entry()")
+
+
+def _run(tree: Path, cache: str, command: list[str], tmp: Path) -> float:
+    out = Path(tempfile.mkdtemp(dir=tmp)) / "out"
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, "-c", CHILD, str(tree), *command, "--out", str(out)],
+                       capture_output=True, text=True, env={**os.environ, "NUMBA_CACHE_DIR": cache})
+    wall = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise SystemExit(f"{tree}: {' '.join(command)} exited with {r.returncode}:\n{r.stderr[-3000:]}")
+    return wall
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--base", default="HEAD", help="the revision to compare against (a git worktree of it)")
+    ap.add_argument("--pairs", type=int, default=6)
+    ap.add_argument("command", nargs="*", help="the panto command, after -- (default: study paper)")
+    args = ap.parse_args()
+    command = args.command or ["study", "paper"]
+    with tempfile.TemporaryDirectory() as tmp_:
+        tmp = Path(tmp_)
+        base = tmp / "base"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f", str(base), args.base],
+                       check=True, capture_output=True)
+        try:
+            rev = subprocess.run(["git", "-C", str(base), "rev-parse", "--short", "HEAD"], check=True,
+                                 capture_output=True, text=True).stdout.strip()
+            trees = {"A": (base, str(tmp / "cache-a")), "B": (ROOT, str(tmp / "cache-b"))}
+            for name, (tree, cache) in trees.items():     # the numba caches filled, nothing timed
+                print(f"warm-up {name}: {_run(tree, cache, command, tmp):.2f} s", flush=True)
+            walls: dict[str, list[float]] = {"A": [], "B": []}
+            for i in range(args.pairs):
+                for name in ("A", "B") if i % 2 == 0 else ("B", "A"):
+                    walls[name].append(_run(*trees[name], command, tmp))
+                a, b = walls["A"][-1], walls["B"][-1]
+                print(f"pair {i + 1}: A {a:6.2f} s  B {b:6.2f} s  B/A {b / a:.3f}", flush=True)
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
+    ratios = [b / a for a, b in zip(walls["A"], walls["B"], strict=True)]
+    print(f"\n`panto {' '.join(command)}`, A: {args.base} ({rev}), B: this tree; {args.pairs} pairs in alternation")
+    print(f"  A median {statistics.median(walls['A']):.2f} s, B median {statistics.median(walls['B']):.2f} s, "
+          f"B/A {statistics.median(ratios):.3f} ({min(ratios):.3f} - {max(ratios):.3f})")
+
+
+if __name__ == "__main__":
+    main()
