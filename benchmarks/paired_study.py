@@ -2,8 +2,8 @@
 
 The command (by default ``panto study paper``, into a new temporary folder each time) is run as a
 whole process from this tree and from a git worktree of ``--base`` (made in a temporary folder
-and removed at the end; each tree with its own numba cache, filled by one run of each before any
-timing), A then B, then B then A, ``--pairs`` times over; printed: each run's wall time, the
+and removed at the end, its numba cache with it; each tree's cache filled by one run of each
+before any timing), A then B, then B then A, ``--pairs`` times over; printed: each run's wall time, the
 median of each tree, and the median of the pairs' ratios B/A (this tree's over the base's) with
 their range. A pair's two runs are seconds apart, so they share the machine's phase: on this
 2-core workspace the same study took 7 - 18 s within one day. What ``bench_study.py`` cannot
@@ -21,7 +21,6 @@ Not a test: nothing here asserts on time.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import subprocess
 import sys
@@ -36,11 +35,11 @@ CHILD = ("import sys; sys.path.insert(0, sys.argv[1]); import pantocli; "
          "from pantocli.cli import entry; sys.argv = ['panto'] + sys.argv[2:]; entry()")
 
 
-def _run(tree: Path, cache: str, command: list[str], tmp: Path) -> float:
+def _run(tree: Path, command: list[str], tmp: Path) -> float:
     out = Path(tempfile.mkdtemp(dir=tmp)) / "out"
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, "-c", CHILD, str(tree), *command, "--out", str(out)],
-                       capture_output=True, text=True, env={**os.environ, "NUMBA_CACHE_DIR": cache})
+                       capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if r.returncode != 0:
         raise SystemExit(f"{tree}: {' '.join(command)} exited with {r.returncode}:\n{r.stderr[-3000:]}")
@@ -62,13 +61,13 @@ def main() -> None:
         try:
             rev = subprocess.run(["git", "-C", str(base), "rev-parse", "--short", "HEAD"], check=True,
                                  capture_output=True, text=True).stdout.strip()
-            trees = {"A": (base, str(tmp / "cache-a")), "B": (ROOT, str(tmp / "cache-b"))}
-            for name, (tree, cache) in trees.items():     # the numba caches filled, nothing timed
-                print(f"warm-up {name}: {_run(tree, cache, command, tmp):.2f} s", flush=True)
+            trees = {"A": base, "B": ROOT}
+            for name, tree in trees.items():     # the numba caches filled (each tree's own), nothing timed
+                print(f"warm-up {name}: {_run(tree, command, tmp):.2f} s", flush=True)
             walls: dict[str, list[float]] = {"A": [], "B": []}
             for i in range(args.pairs):
                 for name in ("A", "B") if i % 2 == 0 else ("B", "A"):
-                    walls[name].append(_run(*trees[name], command, tmp))
+                    walls[name].append(_run(trees[name], command, tmp))
                 a, b = walls["A"][-1], walls["B"][-1]
                 print(f"pair {i + 1}: A {a:6.2f} s  B {b:6.2f} s  B/A {b / a:.3f}", flush=True)
         finally:

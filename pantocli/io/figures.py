@@ -1,7 +1,8 @@
 """Writing figures: PNG and SVG, each to a temporary file renamed into place.
 
-Inside :func:`figures_in_parallel` (the plots at a study's end, ``panto plot``), each figure is
-written by a child process forked from this one while this one goes on drawing the next figure:
+Inside :func:`figures_in_parallel` (``panto plot``; a study step's plots, drawn by their own child
+while the study goes on: :class:`pantocli.steps.folders.StudyPlots`), each figure is written
+by a child process forked from this one while this one goes on drawing the next figure:
 the child has the drawn figure in its memory, so it neither imports matplotlib nor reads a result
 file again, and the rendering to PNG and SVG (three quarters of the plots' time) runs on the cores
 that the study's workers leave idle once their runs are done. Where ``fork`` is not to be had
@@ -71,7 +72,12 @@ def _fork_write(fig, paths: list[Path]) -> None:
     _children.append((pid, r, paths))
 
 
-def fork_child(fn: Callable[[], object], *, freeze: bool = False, nice: int = 0) -> tuple[int, int]:
+def _stop_child(signum, frame):
+    raise SystemExit(128 + signum)
+
+
+def fork_child(fn: Callable[[], object], *, freeze: bool = False, nice: int = 0, stop_raises: bool = False) \
+        -> tuple[int, int]:
     """Run ``fn`` in a child forked from this process; returns its pid and the read end of the
     pipe that brings back what it raised (:func:`wait_child`). The child exits at once when
     ``fn`` returns (no exit handler of this process runs there), status 0, or 1 with the pickled
@@ -80,7 +86,9 @@ def fork_child(fn: Callable[[], object], *, freeze: bool = False, nice: int = 0)
     only dies of them. A collection in the child would walk (and copy, page by page) every object
     of the parent: a short child runs with the collector off, a longer one (``freeze``) with this
     process's objects frozen out of its collections. ``nice``: the child's priority below this
-    process's (a lower one for work that should take what the runs leave idle)."""
+    process's (a lower one for work that should take what the runs leave idle). ``stop_raises``:
+    a stop signal ends the child by an exception (SystemExit, 128 + the signal) rather than at once,
+    so that what it was writing is cleaned up (a temporary file removed) before it exits."""
     r, w = os.pipe()
     sys.stdout.flush()
     sys.stderr.flush()
@@ -94,7 +102,7 @@ def fork_child(fn: Callable[[], object], *, freeze: bool = False, nice: int = 0)
             code = 1
             try:
                 for sig in stops:
-                    signal.signal(sig, signal.SIG_DFL)
+                    signal.signal(sig, _stop_child if stop_raises else signal.SIG_DFL)
                 signal.pthread_sigmask(signal.SIG_SETMASK, held)
                 if freeze:
                     gc.freeze()

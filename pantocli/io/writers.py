@@ -3,6 +3,7 @@ renamed into place, so no result file is ever left half-written."""
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -127,12 +128,20 @@ def sha256_file(path: Path | str) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def versions() -> dict[str, Any]:
-    """Tool, Python and package versions for provenance."""
-    pk = {}
+@functools.lru_cache(maxsize=1)
+def _package_versions() -> tuple[tuple[str, str | None], ...]:
+    """The installed versions of :data:`PACKAGES`, looked up once a process (a lookup walks the
+    installed distributions' metadata: some 25 ms, once for every manifest a study writes)."""
+    out = []
     for name in PACKAGES:
         try:
-            pk[name] = metadata.version(name)
+            out.append((name, metadata.version(name)))
         except metadata.PackageNotFoundError:
-            pk[name] = None
-    return {"tool": "pantocli", "version": __version__, "python": platform.python_version(), "packages": pk}
+            out.append((name, None))
+    return tuple(out)
+
+
+def versions() -> dict[str, Any]:
+    """Tool, Python and package versions for provenance."""
+    return {"tool": "pantocli", "version": __version__, "python": platform.python_version(),
+            "packages": dict(_package_versions())}

@@ -6,6 +6,8 @@ drawn while it goes on (:class:`StudyPlots`)."""
 from __future__ import annotations
 
 import contextlib
+import os
+import signal
 from pathlib import Path
 
 from pantocli.errors import ConfigError
@@ -91,8 +93,9 @@ class StudyPlots:
     draws afterwards. Where fork is not to be had, or on one core, everything is drawn by
     :func:`plot_study` at :meth:`finish`.
 
-    Used as a context manager around the study's steps: leaving it by an exception waits for the
-    children drawn so far (a study stopped or failed leaves no figure half-written)."""
+    Used as a context manager around the study's steps: leaving it by an exception (the study
+    failed, or was stopped) stops the children drawing and waits for them; a child stopped so
+    removes the file it was writing (no figure is left half-written)."""
 
     def __init__(self, folder: Path | str, steps: list) -> None:
         self.folder = Path(folder)
@@ -107,7 +110,10 @@ class StudyPlots:
         return self
 
     def __exit__(self, kind, exc, tb) -> None:
-        if kind is not None:
+        if kind is not None:        # the study failed or was stopped: its plots are not drawn
+            for _, pid, _r in self._children:
+                with contextlib.suppress(OSError):
+                    os.kill(pid, signal.SIGTERM)
             for _, pid, r in self._children:
                 with contextlib.suppress(OSError):
                     wait_child(pid, r)
@@ -135,7 +141,7 @@ class StudyPlots:
             with figures_in_parallel():
                 _plot_folder(d)
 
-        pid, r = fork_child(draw, freeze=True, nice=PLOT_NICE)
+        pid, r = fork_child(draw, freeze=True, nice=PLOT_NICE, stop_raises=True)
         self._children.append((d, pid, r))
 
     def finish(self) -> None:

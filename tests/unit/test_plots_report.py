@@ -209,6 +209,40 @@ def test_a_step_plots_child_error_is_raised_at_finish_as_itself(study_out, tmp_p
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
+def test_a_study_stopped_stops_its_plots_children_leaving_no_file_half_written(tmp_path, monkeypatch):
+    """A study that fails (or is stopped) while a step's plots are being drawn stops their child
+    (SIGTERM, which ends it by an exception there): the file it was writing is removed, and the
+    study does not wait for the drawing to finish."""
+    import time
+
+    import pantocli.io.figures as figs
+    import pantocli.steps.folders as folders
+    from pantocli.io.writers import atomic_write
+
+    (tmp_path / "screening").mkdir()
+    (tmp_path / "screening" / "effects.csv").write_text("x\n")
+    started = tmp_path / "started"
+
+    def slow_plots(folder):         # writes a figure that takes a minute
+        def write(fh):
+            started.write_text("yes")
+            time.sleep(60)
+        atomic_write(folder / "slow.png", write)
+
+    monkeypatch.setattr(figs, "_parallel_children", lambda: 2)
+    monkeypatch.setattr(folders, "_plot_folder", slow_plots)
+    t0 = time.perf_counter()
+    with pytest.raises(RuntimeError, match="a step failed"):
+        with folders.StudyPlots(tmp_path, [_Step("plackett-burman", "screening"), _Step("ccd", "ccd")]) as plots:
+            plots.step_done(_Step("plackett-burman", "screening"))
+            while not started.exists():
+                time.sleep(0.01)
+            raise RuntimeError("a step failed")
+    assert time.perf_counter() - t0 < 30
+    assert sorted(p.name for p in (tmp_path / "screening").iterdir()) == ["effects.csv"]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="figures are written by forked children only where fork is")
 def test_a_figure_a_child_cannot_write_is_an_error_naming_it(tmp_path):
     import matplotlib.pyplot as plt
 
