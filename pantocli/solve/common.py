@@ -170,8 +170,23 @@ def nonlinear_force(system: System, D: sp.csr_matrix, G: sp.csr_matrix, u: NDArr
     return f_nl, e, delta
 
 
-# the catenary's side of the static start, by catenary (id: (a weak reference to it, its solves
-# by active set and contact geometry)); a worker's batches of one line share it
+def held_for(store: dict[int, tuple[weakref.ref, dict]], obj: object, keep: int = 8) -> dict:
+    """What ``store`` keeps for ``obj`` (a dict, new when obj is new to it): by ``id(obj)``, for as
+    long as obj lives (a weak reference tells a new object with a reused id), for at most ``keep``
+    objects (the oldest forgotten first). For what is computed from an immutable model (a built
+    catenary) and asked again by every lane of a batch."""
+    ref, held = store.get(id(obj), (None, None))
+    if ref is None or ref() is not obj:
+        while len(store) >= keep:
+            store.pop(next(iter(store)))
+        held = {}
+        store[id(obj)] = (weakref.ref(obj), held)
+    assert held is not None
+    return held
+
+
+# the catenary's side of the static start, by catenary: its solves by active set and contact
+# geometry (held_for); a worker's batches of one line share it
 _STATIC: dict[int, tuple[weakref.ref, dict[bytes, tuple[NDArray[np.float64], ...]]]] = {}
 _STATIC_KEEP = 8        # catenaries kept, and active sets of each
 
@@ -190,13 +205,7 @@ def _catenary_solves(system: System, D: sp.csr_matrix, Gc: sp.csr_matrix, r0: ND
                     np.ascontiguousarray(Gc.indices).tobytes(), np.ascontiguousarray(Gc.data).tobytes(),
                     np.ascontiguousarray(Gc.indptr).tobytes(), b"|", np.asarray(r0, float).tobytes(), b"|",
                     np.float64(kc).tobytes()])
-    ref, solves = _STATIC.get(id(cat), (None, None))
-    if ref is None or ref() is not cat:
-        while len(_STATIC) >= _STATIC_KEEP:
-            _STATIC.pop(next(iter(_STATIC)))
-        solves = {}
-        _STATIC[id(cat)] = (weakref.ref(cat), solves)
-    assert solves is not None
+    solves = held_for(_STATIC, cat, _STATIC_KEEP)
     if key not in solves:
         while len(solves) >= _STATIC_KEEP:
             solves.pop(next(iter(solves)))

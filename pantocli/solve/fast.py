@@ -39,6 +39,7 @@ from pantocli.solve.common import (
     dropper_vectors,
     ell_pattern,
     ell_values,
+    held_for,
     nonlinear_force,
     per_wire,
     static_state,
@@ -164,6 +165,9 @@ def _common_window(fl: list[Factor]) -> tuple[NDArray[np.float64], NDArray[np.in
     return out, lo, hi
 
 
+_KEYS: dict = {}    # catenary_key's hashes, by line (held_for) and integrator
+
+
 def catenary_key(system: System, it: Integrator) -> str:
     """Hash of everything the catenary's factorisation depends on (values, not names): its
     matrices, the dropper stiffness and the integrator. The loads and dropper extensions are not in
@@ -171,11 +175,15 @@ def catenary_key(system: System, it: Integrator) -> str:
     share one factorisation and carry their own loads per lane. (The built models themselves are
     kept by their inputs: :func:`pantocli.simulation.catenary_build_key`.)"""
     cat = system.cat
-    h = hashlib.sha256()
-    for a in (cat.M.data, cat.M.indices, cat.C.data, cat.K.data, cat.K.indices,
-              np.array([cat.dropper_k_N_m, it.a0, it.a1, it.w1])):
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()
+    keys = held_for(_KEYS, cat)     # every lane on a line asks: hashed once a line (some 1.4 ms)
+    k = (it.a0, it.a1, it.w1)
+    if k not in keys:
+        h = hashlib.sha256()
+        for a in (cat.M.data, cat.M.indices, cat.C.data, cat.K.data, cat.K.indices,
+                  np.array([cat.dropper_k_N_m, it.a0, it.a1, it.w1])):
+            h.update(np.ascontiguousarray(a).tobytes())
+        keys[k] = h.hexdigest()
+    return keys[k]
 
 
 def _lanes(arrays: list[NDArray[np.float64]], G: int, L: int) -> NDArray[np.float64]:

@@ -262,3 +262,26 @@ def test_batch_plan_weighs_the_lane_layouts(tiny_path):
     # a Dask cluster (its size unknown to the plan): batches of at most 8, as many as before
     assert max(len(b) for b in Runner(jobs=2, backend="dask").plan(specs)) <= 8
     assert [len(b) for b in Runner(jobs=2).plan(specs)] == [16, 16, 6, 5]
+
+
+def test_catenary_key_kept_per_line_is_the_one_computed(tiny_path):
+    """The factorisation's key (a hash of a line's matrices and the integrator) is computed once a
+    line and integrator and kept while the line lives: the same as computed anew, one for lines of
+    equal matrices, another for another integrator or another line's values."""
+    from pantocli.model.catenary import build_catenary
+    from pantocli.solve import fast
+    from pantocli.solve.common import Integrator
+
+    cfg = load_config(tiny_path)
+    cat = build_catenary(cfg.catenary, cfg.run)
+    a, b = build_system(cfg, 250.0, cat), build_system(cfg.updated({"pantograph.static_force_N": 150.0}), 250.0, cat)
+    it = Integrator.from_run(cfg.run.integrator, cfg.run.hht_alpha, cfg.run.time_step_s)
+    key = fast.catenary_key(a, it)
+    assert fast.catenary_key(b, it) == key
+    fast._KEYS.clear()
+    assert fast.catenary_key(b, it) == key                      # the same computed anew
+    assert fast.catenary_key(build_system(cfg, 250.0), it) == key     # another line object, equal values
+    hht = Integrator.from_run("hht", 0.1, cfg.run.time_step_s)
+    assert fast.catenary_key(a, hht) != key
+    stiffer = cfg.updated({"catenary.dropper_stiffness_N_m": 2.0 * cfg.catenary.dropper_stiffness_N_m})
+    assert fast.catenary_key(build_system(stiffer, 250.0), it) != key
