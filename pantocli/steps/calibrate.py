@@ -16,11 +16,10 @@ import yaml
 
 from pantocli.config.yamlio import clip
 from pantocli.errors import ConfigError
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.records import read_record
 from pantocli.io.study_io import RunsTable, need_file, write_table
 from pantocli.io.writers import atomic_write, write_json
-from pantocli.plot.figures import calibration_figure
 from pantocli.post.compare import band_powers, compare, welch_psd
 from pantocli.simulation import simulate
 from pantocli.steps.context import record_runs
@@ -257,11 +256,13 @@ def calibrated_pieces(ctx, best: dict[str, float], targets, step, info: dict[str
 
 
 def plots(outcome: CalibrationOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot.figures import calibration_figure
     runs = pd.read_csv(folder / "runs.csv") if (folder / "runs.csv").is_file() else None
     return save_figure(calibration_figure(outcome, runs), folder / "calibration")
 
 
 def report(r, outcome: CalibrationOutcome, context: dict) -> None:
+    from pantocli.plot.figures import calibration_figure
     i = outcome.info
     r.para(f"Calibration of {', '.join(i['unknowns'])}: {i['fe_runs']} FE runs, {i['generations']} generations, "
            f"misfit {i['misfit']:.4g} (weighted mean squared relative residual).")

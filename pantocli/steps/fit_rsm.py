@@ -11,10 +11,9 @@ import numpy as np
 import pandas as pd
 
 from pantocli.errors import ConfigError, StudyError
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.study_io import read_json, write_table
 from pantocli.io.writers import write_json
-from pantocli.plot import figures
 from pantocli.steps.context import StudyContext
 from pantocli.steps.entry import StepType
 from pantocli.study import rsm
@@ -104,6 +103,7 @@ def optimum_near(folder: Path) -> dict[str, float] | None:
 
 
 def plots(outcome: FitOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot import figures
     out: list[Path] = []
     opt = optimum_near(folder)
     if outcome.fit is None:
@@ -120,6 +120,7 @@ def plots(outcome: FitOutcome, folder: Path) -> list[Path]:
 
 
 def report(r, outcome: FitOutcome, context: dict) -> None:
+    from pantocli.plot import figures
     d, folder = outcome.folder, context["study_folder"]
     opt = next((read_json(folder / s / "optimum.json")["x"] for s in context["steps"]
                 if (folder / s / "optimum.json").is_file()), None)

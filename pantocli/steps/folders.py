@@ -13,7 +13,6 @@ from pathlib import Path
 from pantocli.errors import ConfigError
 from pantocli.io import figures
 from pantocli.io.figures import figures_in_parallel, fork_child, wait_child
-from pantocli.plot.folder import receptance_plots, simulation_plots
 from pantocli.steps.entry import StepType
 from pantocli.steps.registry import all_types, step_type
 
@@ -45,6 +44,8 @@ def plot_folder(folder: Path | str) -> list[Path]:
 
 
 def _plot_folder(folder: Path) -> list[Path]:
+    from pantocli.plot.folder import receptance_plots, simulation_plots  # (matplotlib: only where drawn)
+
     if not folder.is_dir():
         raise ConfigError(f"{folder}: no such folder")
     out: list[Path] = []
@@ -101,6 +102,11 @@ class StudyPlots:
         self.folder = Path(folder)
         self.steps = list(steps)
         self.forking = figures._parallel_children() > 0
+        if self.forking:
+            # matplotlib and the figures' modules loaded here once, before any child is forked,
+            # rather than by every child (a study without plots, or run from the API, never loads them)
+            import pantocli.plot.figures
+            import pantocli.plot.folder  # noqa: F401
         self._done = 0                      # steps done so far
         self._waiting: list = []            # steps done whose plots wait for a later step
         self._children: list[tuple[Path, int, int]] = []

@@ -9,10 +9,9 @@ from pathlib import Path
 import pandas as pd
 
 from pantocli.errors import StudyError
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.study_io import need_file, write_points, write_table
 from pantocli.io.writers import write_json
-from pantocli.plot.figures import morris_figure
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.morris import analyse, sample
@@ -42,11 +41,13 @@ def run(ctx, step, evaluate=None) -> MorrisOutcome:
 
 
 def plots(outcome: MorrisOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot.figures import morris_figure
     return [p for r in outcome.table["response"].unique()
             for p in save_figure(morris_figure(outcome.table, r), folder / f"morris_{r}")]
 
 
 def report(r, outcome: MorrisOutcome, context: dict) -> None:
+    from pantocli.plot.figures import morris_figure
     r.para(f"Morris elementary effects: {outcome.info['trajectories']} trajectories on a {outcome.info['levels']}-level "
            f"grid, {outcome.info['points']} points ({outcome.info['objective']}). mu* ranks a factor's influence, "
            "sigma its interactions and non-linearity (per unit of the factor's scaled range).")

@@ -9,10 +9,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.study_io import need_file, write_table
 from pantocli.io.writers import write_json
-from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.nsga2 import optimise
@@ -64,11 +63,13 @@ def _marks(ctx, names: list[str]) -> dict[str, dict[str, float]]:
 
 
 def plots(outcome: NSGA2Outcome, folder: Path) -> list[Path]:
+    from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
     return (save_figure(pareto_front_figure(outcome), folder / "pareto_front")
             + save_figure(hypervolume_figure(outcome.hypervolume), folder / "hypervolume"))
 
 
 def report(r, outcome: NSGA2Outcome, context: dict) -> None:
+    from pantocli.plot.figures import hypervolume_figure, pareto_front_figure
     i = outcome.info
     objs = ", ".join(f"{'min' if o['minimise'] else 'max'} {o['output']}" for o in i["objectives"])
     cons = ", ".join(f"{c['output']} {'<= ' + format(c['max'], 'g') if c['max'] is not None else ''}"

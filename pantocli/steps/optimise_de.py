@@ -11,10 +11,9 @@ import numpy as np
 import pandas as pd
 
 from pantocli.errors import ConfigError, StudyError
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.study_io import RunsTable, read_json, write_table
 from pantocli.io.writers import write_json
-from pantocli.plot import figures
 from pantocli.steps.context import StudyContext, record_runs, run_specs
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import minimise_on_simulator
@@ -124,12 +123,14 @@ def read(folder: Path) -> OptimiseOutcome:
 
 
 def plots(outcome: OptimiseOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot import figures
     if outcome.history is None:
         return []
     return save_figure(figures.de_history_figure(outcome.history, outcome.optimum["response"]), folder / "de_history")
 
 
 def report(r, outcome: OptimiseOutcome, context: dict) -> None:
+    from pantocli.plot import figures
     o, d = outcome.optimum, outcome.folder
     rows = [{"factor": k, "original": o["original"].get(k), "optimum": v} for k, v in o["x"].items()]
     r.table(pd.DataFrame(rows), f"optimum of {o['response']} on the {o['objective']} "

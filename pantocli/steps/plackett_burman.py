@@ -10,8 +10,7 @@ import numpy as np
 import pandas as pd
 
 from pantocli.errors import ConfigError, StudyError
-from pantocli.io.figures import save_figure
-from pantocli.plot import figures
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.steps.context import StudyContext
 from pantocli.steps.design_runs import read_design, report_design, run_design, write_design
 from pantocli.steps.entry import StepType
@@ -65,11 +64,13 @@ def read(folder: Path) -> DesignOutcome:
 
 
 def plots(outcome: DesignOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot import figures
     eff = outcome.effects
     return [p for r in eff["response"].unique() for p in save_figure(figures.pareto_figure(eff, r), folder / f"pareto_{r}")]
 
 
 def report(r, outcome: DesignOutcome, context: dict) -> None:
+    from pantocli.plot import figures
     report_design(r, outcome)
     eff, d = outcome.effects, outcome.folder
     for resp in eff["response"].unique():

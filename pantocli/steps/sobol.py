@@ -9,10 +9,9 @@ from pathlib import Path
 import pandas as pd
 
 from pantocli.errors import StudyError
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.study_io import need_file, write_points, write_table
 from pantocli.io.writers import write_json
-from pantocli.plot.figures import sobol_figure
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.outcomes import SobolOutcome
@@ -43,11 +42,13 @@ def run(ctx, step, evaluate=None) -> SobolOutcome:
 
 
 def plots(outcome: SobolOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot.figures import sobol_figure
     return [p for r in outcome.table["response"].unique()
             for p in save_figure(sobol_figure(outcome.table, r), folder / f"sobol_{r}")]
 
 
 def report(r, outcome: SobolOutcome, context: dict) -> None:
+    from pantocli.plot.figures import sobol_figure
     i = outcome.info
     r.para(f"Sobol' indices: N = {i['n']} base points, {i['points']} evaluations ({i['objective']}); "
            f"{i['conf_level']:.0%} bootstrap intervals. S1: the share of the variance a factor explains alone; ST: "

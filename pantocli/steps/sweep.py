@@ -8,10 +8,9 @@ from pathlib import Path
 import pandas as pd
 
 from pantocli.errors import StudyError
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.study_io import read_json, write_table
 from pantocli.io.writers import write_json
-from pantocli.plot import figures
 from pantocli.post.statistics import STATISTIC_NAMES
 from pantocli.steps.context import StudyContext, run_specs
 from pantocli.steps.entry import StepType
@@ -84,10 +83,12 @@ def read(folder: Path) -> SweepOutcome:
 
 
 def plots(outcome: SweepOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot import figures
     return save_figure(figures.sweep_figure(outcome.table), folder / "sweep")
 
 
 def report(r, outcome: SweepOutcome, context: dict) -> None:
+    from pantocli.plot import figures
     sw, d = outcome.table, outcome.folder
     r.table(sw[["variant", "speed_km_h", "mean_contact_force_N", "std_contact_force_N", "stat_max_contact_force_N",
                 "stat_min_contact_force_N", "en50119_pass"]], "speed sweep with the EN 50119 verdict")

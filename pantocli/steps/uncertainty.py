@@ -10,10 +10,9 @@ import numpy as np
 import pandas as pd
 
 from pantocli.errors import StudyError
-from pantocli.io.figures import save_figure
+from pantocli.io.figures import save_figure  # (the figures' module is imported where they are drawn: matplotlib only then)
 from pantocli.io.study_io import need_file, write_table
 from pantocli.io.writers import write_json
-from pantocli.plot.figures import uncertainty_figure
 from pantocli.steps.entry import StepType
 from pantocli.steps.evaluate import evaluator_for
 from pantocli.study.outcomes import UncertaintyOutcome
@@ -96,10 +95,12 @@ def run(ctx, step, evaluate=None) -> UncertaintyOutcome:
 
 
 def plots(outcome: UncertaintyOutcome, folder: Path) -> list[Path]:
+    from pantocli.plot.figures import uncertainty_figure
     return save_figure(uncertainty_figure(outcome), folder / "histograms")
 
 
 def report(r, outcome: UncertaintyOutcome, context: dict) -> None:
+    from pantocli.plot.figures import uncertainty_figure
     i = outcome.info
     tol = ", ".join(f"{t['factor']} " + (f"normal sd {t['normal']['sd_percent']:g} %" if t.get("normal")
                                          else f"uniform +/- {t['uniform']['percent']:g} %") for t in i["tolerances"])

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import shutil
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -76,3 +78,23 @@ def test_run_study_returns_each_step_with_its_tables(tmp_path):
     assert len(step.tables["runs"]) == 4 and (step.tables["runs"]["status"] == "ok").all()   # 3 factors: 4 runs
     with pytest.raises(ConfigError, match="unknown step 'nope'"):
         pantocli.run_study(tmp_path / "study.yaml", steps=["nope"], out=tmp_path / "out2")
+
+
+def test_a_study_without_plots_never_loads_matplotlib(tmp_path):
+    """matplotlib (some 0.3 s to import) loads only where figures are drawn: not for a study run
+    from the API, nor for ``panto study --no-report``; with the report it does (in the study's own
+    process, before any plotting child is forked). Seen in the import log of each process."""
+    shutil.copy(DATA / "tiny.yaml", tmp_path / "tiny.yaml")
+    shutil.copy(DATA / "tiny-study.yaml", tmp_path / "study.yaml")
+    study = str(tmp_path / "study.yaml")
+    api = ["-c", f"import pantocli; pantocli.run_study({study!r}, steps=['screening'], jobs=1, out={str(tmp_path / 'a')!r})"]
+    cli = ["-m", "pantocli.cli", "study", study, "--steps", "screening", "--jobs", "1", "--quiet", "--out"]
+    loaded = {}
+    for name, args in [("api", api), ("no report", [*cli, str(tmp_path / "b"), "--no-report"]),
+                       ("report", [*cli, str(tmp_path / "c")])]:
+        res = subprocess.run([sys.executable, "-X", "importtime", *args], capture_output=True, text=True, cwd=tmp_path,
+                             timeout=300)
+        assert res.returncode == 0, res.stderr[-2000:]
+        loaded[name] = any(line.split("|")[-1].strip() == "matplotlib" for line in res.stderr.splitlines())
+    assert loaded == {"api": False, "no report": False, "report": True}
+    assert (tmp_path / "c" / "report.html").is_file() and not (tmp_path / "b" / "report.html").exists()

@@ -364,8 +364,11 @@ def test_a_study_a_signal_ends_exits_with_the_shells_status_for_it(sig, tmp_path
     panto = Path(sys.executable).with_name("panto")
     if not panto.is_file():
         pytest.skip("the console script is not installed beside this interpreter")
+    # Ctrl-C's default handling restored for the study: a shell starts a background job (a test run
+    # as `cmd &`, or under nohup) with SIGINT ignored, and an inherited ignored SIGINT stays ignored
     proc = subprocess.Popen([str(panto), "study", "paper", "--out", str(tmp_path / "out"), "--jobs", "2"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     for line in proc.stderr:          # the first step has begun: its runs are under way
         if line.startswith("step screening"):
             break
