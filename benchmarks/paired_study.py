@@ -3,9 +3,11 @@
 The command (by default ``panto study paper``, into a new temporary folder each time) is run as a
 whole process from this tree and from a git worktree of ``--base`` (made in a temporary folder
 and removed at the end, its numba cache with it; each tree's cache filled by one run of each
-before any timing), A then B, then B then A, ``--pairs`` times over; printed: each run's wall time, the
-median of each tree, and the median of the pairs' ratios B/A (this tree's over the base's) with
-their range. A pair's two runs are seconds apart, so they share the machine's phase: on this
+before any timing), A then B, then B then A, ``--pairs`` times over; printed: each run's wall time
+and CPU time (user + system of the command and of its children waited for: workers, plotting
+children), the median of each tree, and the median of the pairs' ratios B/A (this tree's over the
+base's) with their range, for both. The CPU time is the steadier of the two where a change moves
+work rather than the order it runs in. A pair's two runs are seconds apart, so they share the machine's phase: on this
 2-core workspace the same study took 7 - 18 s within one day. What ``bench_study.py`` cannot
 show (it times one tree, batched against ``--batch 1``): a change outside the solver's loop, a
 study's start, its plots, its workers.
@@ -21,6 +23,7 @@ Not a test: nothing here asserts on time.
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import subprocess
 import sys
@@ -35,15 +38,20 @@ CHILD = ("import sys; sys.path.insert(0, sys.argv[1]); import pantocli; "
          "from pantocli.cli import entry; sys.argv = ['panto'] + sys.argv[2:]; entry()")
 
 
-def _run(tree: Path, command: list[str], tmp: Path) -> float:
+def _run(tree: Path, command: list[str], tmp: Path) -> tuple[float, float]:
+    """The command's wall time and its CPU time (user + system, over the process and its children
+    that have been waited for: the workers, the plotting children)."""
     out = Path(tempfile.mkdtemp(dir=tmp)) / "out"
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, "-c", CHILD, str(tree), *command, "--out", str(out)],
                        capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime
     if r.returncode != 0:
         raise SystemExit(f"{tree}: {' '.join(command)} exited with {r.returncode}:\n{r.stderr[-3000:]}")
-    return wall
+    return wall, cpu
 
 
 def main() -> None:
@@ -63,19 +71,24 @@ def main() -> None:
                                  capture_output=True, text=True).stdout.strip()
             trees = {"A": base, "B": ROOT}
             for name, tree in trees.items():     # the numba caches filled (each tree's own), nothing timed
-                print(f"warm-up {name}: {_run(tree, command, tmp):.2f} s", flush=True)
+                print(f"warm-up {name}: {_run(tree, command, tmp)[0]:.2f} s", flush=True)
             walls: dict[str, list[float]] = {"A": [], "B": []}
+            cpus: dict[str, list[float]] = {"A": [], "B": []}
             for i in range(args.pairs):
                 for name in ("A", "B") if i % 2 == 0 else ("B", "A"):
-                    walls[name].append(_run(trees[name], command, tmp))
+                    wall, cpu = _run(trees[name], command, tmp)
+                    walls[name].append(wall)
+                    cpus[name].append(cpu)
                 a, b = walls["A"][-1], walls["B"][-1]
-                print(f"pair {i + 1}: A {a:6.2f} s  B {b:6.2f} s  B/A {b / a:.3f}", flush=True)
+                print(f"pair {i + 1}: A {a:6.2f} s  B {b:6.2f} s  B/A {b / a:.3f}   "
+                      f"CPU A {cpus['A'][-1]:6.2f} s  B {cpus['B'][-1]:6.2f} s", flush=True)
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
-    ratios = [b / a for a, b in zip(walls["A"], walls["B"], strict=True)]
     print(f"\n`panto {' '.join(command)}`, A: {args.base} ({rev}), B: this tree; {args.pairs} pairs in alternation")
-    print(f"  A median {statistics.median(walls['A']):.2f} s, B median {statistics.median(walls['B']):.2f} s, "
-          f"B/A {statistics.median(ratios):.3f} ({min(ratios):.3f} - {max(ratios):.3f})")
+    for what, times in (("wall", walls), ("CPU", cpus)):
+        ratios = [b / a for a, b in zip(times["A"], times["B"], strict=True)]
+        print(f"  {what}: A median {statistics.median(times['A']):.2f} s, B median {statistics.median(times['B']):.2f} s, "
+              f"B/A {statistics.median(ratios):.3f} ({min(ratios):.3f} - {max(ratios):.3f})")
 
 
 if __name__ == "__main__":
