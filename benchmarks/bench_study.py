@@ -50,14 +50,11 @@ def _compare(label: str, study_file: str, step_type: str, rounds: int, sigma: st
     then the medians and the median of the rounds' ratios."""
     timed(2, None, study_file, step_type)   # warm the workers' compile caches
     walls: dict[str, list[float]] = {"--batch 1": [], "batched": []}
+    tables = {}
     for i in range(rounds):
         for how in ("--batch 1", "batched") if i % 2 == 0 else ("batched", "--batch 1"):
-            wall, ok, table = timed(2, 1 if how == "--batch 1" else None, study_file, step_type)
+            wall, ok, tables[how] = timed(2, 1 if how == "--batch 1" else None, study_file, step_type)
             walls[how].append(wall)
-            if how == "--batch 1":
-                one = table
-            else:
-                batched = table
             print(f"{label}, --jobs 2 {how:9s}: {wall:6.2f} s wall ({ok} runs ok)", flush=True)
         if rounds > 1:
             print(f"  round {i + 1}: speed-up of batching {walls['--batch 1'][-1] / walls['batched'][-1]:.2f}x", flush=True)
@@ -67,7 +64,7 @@ def _compare(label: str, study_file: str, step_type: str, rounds: int, sigma: st
               f"{statistics.median(walls['batched']):.2f} s batched")
     print(f"speed-up of batching, {label}: {statistics.median(ratios):.2f}x"
           + (f" (median of {rounds} rounds, {min(ratios):.2f} - {max(ratios):.2f})" if rounds > 1 else ""))
-    diff = float((one[sigma] - batched[sigma]).abs().max())
+    diff = float((tables["--batch 1"][sigma] - tables["batched"][sigma]).abs().max())
     print(f"largest difference in sigma between the two: {diff:.2e} N")
 
 

@@ -6,8 +6,8 @@ and removed at the end, its numba cache with it; each tree's cache filled by one
 before any timing), A then B, then B then A, ``--pairs`` times over; printed: each run's wall time
 and CPU time (user + system of the command and of its children waited for: workers, plotting
 children), the median of each tree, and the median of the pairs' ratios B/A (this tree's over the
-base's) with their range, for both. The CPU time is the steadier of the two where a change moves
-work rather than the order it runs in. A pair's two runs are seconds apart, so they share the machine's phase: on this
+base's) with their range, for both (the CPU time counts the work whatever order it runs in; the
+wall time counts the waiting too). A pair's two runs are seconds apart, so they share the machine's phase: on this
 2-core workspace the same study took 7 - 18 s within one day. What ``bench_study.py`` cannot
 show (it times one tree, batched against ``--batch 1``): a change outside the solver's loop, a
 study's start, its plots, its workers.
